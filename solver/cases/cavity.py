@@ -1,0 +1,109 @@
+"""Lid-driven cavity (paper section 7).
+
+Square of side l, lid (top wall) sliding at U along +x, other walls at rest; Re = U l / nu. The lid's
+particles carry U but stay in place. Reference: primary vortex centre at Re = 1 (Schreiber & Keller
+1983; Marques & Doricio 2006); Ghia, Ghia & Shin (1982) centre-line tables for Re >= 100.
+"""
+from pathlib import Path
+
+import numpy as np
+
+from solver.domain import Domain
+from solver.particles import FLUID, WALL, Particles, grid_points
+
+NAME = "cavity"
+DEFAULTS = {"t_end": 2.0, "output_interval": 0.1, "resolution": 40}
+
+VORTEX_CENTRE_RE1 = {
+    "Schreiber & Keller (1983)": (0.50, 0.76667),
+    "Marques & Doricio (2006)": (0.4906, 0.7624),
+    "paper SPH 40x40": (0.491, 0.765),
+}
+VORTEX_CENTRE_GHIA = {100: (0.6172, 0.7344), 1000: (0.5313, 0.5625)}
+
+
+def scales(params):
+    return params["lid_velocity"], params["length"], 0.0
+
+
+def reynolds(params):
+    return params["lid_velocity"] * params["length"] / params["nu"]
+
+
+def layout(params, dx, layers, mass, h, repulsive=False):
+    """Fluid lattice in the square, side and bottom walls, and the lid (corners belong to the lid)."""
+    n, length, lid = params["resolution"], params["length"], params["lid_velocity"]
+    fluid = grid_points(n, n, dx, 0.0, 0.0)
+    if repulsive:
+        layers_used = 1
+        s = np.arange(n) + 0.5
+        side = np.arange(-1, n) + 0.5
+        lower = np.concatenate([
+            np.column_stack([np.full(n + 1, -0.5 * dx), side * dx]),          # left, with corner
+            np.column_stack([np.full(n + 1, length + 0.5 * dx), side * dx]),  # right, with corner
+            np.column_stack([s * dx, np.full(n, -0.5 * dx)]),                  # bottom
+        ])
+        top = np.column_stack([(np.arange(-1, n + 1) + 0.5) * dx, np.full(n + 2, length + 0.5 * dx)])
+    else:
+        layers_used = layers
+        lower = np.concatenate([
+            grid_points(layers, n + layers, dx, -layers * dx, -layers * dx),   # left + corner
+            grid_points(layers, n + layers, dx, length, -layers * dx),         # right + corner
+            grid_points(n, layers, dx, 0.0, -layers * dx),                     # bottom
+        ])
+        top = grid_points(n + 2 * layers, layers, dx, -layers * dx, length)    # lid + top corners
+    x = np.concatenate([fluid, lower, top])
+    kind = np.r_[np.full(len(fluid), FLUID), np.full(len(lower) + len(top), WALL)]
+    wall_v = np.zeros_like(x)
+    wall_v[len(fluid) + len(lower):, 0] = lid
+    particles = Particles.lattice(x, kind, wall_v, params["rho0"], mass, h)
+    margin = (layers_used + 1) * dx
+    domain = Domain(lower=(-margin, -margin), upper=(length + margin, length + margin),
+                    fluid_lower=(0.0, 0.0), fluid_upper=(length, length))
+    return particles, domain
+
+
+def reference_dir():
+    """../shared/reference next to the repository, where the Ghia tables live (None if absent)."""
+    for base in Path(__file__).resolve().parents:
+        candidate = base.parent / "shared" / "reference"
+        if candidate.is_dir():
+            return candidate
+    return None
+
+
+def ghia_tables():
+    """Ghia et al. (1982) centre-line tables: {'u': (y, {Re: u}), 'v': (x, {Re: v})}, or None."""
+    ref = reference_dir()
+    if ref is None:
+        return None
+    out = {}
+    for key, name in (("u", "ghia1982_u_vertical_centerline.csv"),
+                      ("v", "ghia1982_v_horizontal_centerline.csv")):
+        path = ref / name
+        header = path.read_text().splitlines()[1].split(",")
+        data = np.loadtxt(path, delimiter=",", skiprows=2)
+        out[key] = (data[:, 0], {int(h[2:]): data[:, i + 1] for i, h in enumerate(header[1:])})
+    return out
+
+
+def stream_function(u_grid, dy):
+    """psi(x, y) = int_0^y u dy' (trapezoid) on a grid u[y, x] whose first row lies on the bottom."""
+    psi = np.zeros_like(u_grid)
+    psi[1:] = np.cumsum(0.5 * (u_grid[1:] + u_grid[:-1]) * dy, axis=0)
+    return psi
+
+
+def vortex_centre(xs, ys, psi):
+    """Location of the minimum of psi (the clockwise primary vortex), refined by a quadratic fit."""
+    j, i = np.unravel_index(np.nanargmin(psi), psi.shape)
+    j = min(max(j, 1), len(ys) - 2)
+    i = min(max(i, 1), len(xs) - 2)
+
+    def vertex(f_m, f_0, f_p, c, step):
+        denom = f_m - 2.0 * f_0 + f_p
+        return c if denom == 0 else c + 0.5 * step * (f_m - f_p) / denom
+
+    x_c = vertex(psi[j, i - 1], psi[j, i], psi[j, i + 1], xs[i], xs[1] - xs[0])
+    y_c = vertex(psi[j - 1, i], psi[j, i], psi[j + 1, i], ys[j], ys[1] - ys[0])
+    return float(x_c), float(y_c), float(psi[j, i])

@@ -1,0 +1,57 @@
+"""The state checks that run after every step (always on): a run that goes unstable stops with the
+step, the time and the particle, instead of writing garbage."""
+import numpy as np
+from numba import njit
+
+OK, NOT_FINITE, ESCAPED, DENSITY = 0, 1, 2, 3
+REASONS = {NOT_FINITE: "non-finite position, velocity or density",
+           ESCAPED: "fluid particle left the fluid region (through a wall)",
+           DENSITY: "density outside the allowed band"}
+
+
+class Unstable(RuntimeError):
+    """The run went unstable; carries where and when."""
+
+    def __init__(self, reason, step, time, particle_id, position, density):
+        self.reason, self.step, self.time = reason, step, time
+        self.particle_id, self.position, self.density = particle_id, position, density
+        where = ", ".join(f"{c:.6g}" for c in position)
+        super().__init__(f"unstable at step {step}, t = {time:.6g} s: {reason}; particle id "
+                         f"{particle_id} at ({where}) m, density {density:.6g} kg/m^3")
+
+
+@njit(cache=True)
+def first_bad(x, v, rho, kind, n, lower, upper, check_axis, rho_low, rho_high):
+    """(code, row) of the first bad owned particle, or (OK, -1)."""
+    for i in range(n):
+        ok = np.isfinite(rho[i])
+        for d in range(x.shape[1]):
+            ok = ok and np.isfinite(x[i, d]) and np.isfinite(v[i, d])
+        if not ok:
+            return NOT_FINITE, i
+        if kind[i] == 0:
+            for d in range(x.shape[1]):
+                if check_axis[d] and (x[i, d] < lower[d] or x[i, d] > upper[d]):
+                    return ESCAPED, i
+        if rho[i] < rho_low or rho[i] > rho_high:
+            return DENSITY, i
+    return OK, -1
+
+
+class StateCheck:
+    """Checks the owned rows of a model against its domain and a density band."""
+
+    def __init__(self, domain, rho0, band):
+        axes = range(len(domain.fluid_lower))
+        self.check_axis = np.array([domain.fluid_lower[d] is not None for d in axes])
+        self.lower = np.array([domain.fluid_lower[d] or 0.0 for d in axes], dtype=np.float64)
+        self.upper = np.array([domain.fluid_upper[d] or 0.0 for d in axes], dtype=np.float64)
+        self.rho_low, self.rho_high = band[0] * rho0, band[1] * rho0
+
+    def __call__(self, model, step, time):
+        p = model.p
+        code, row = first_bad(p.x, p.v, p.rho, p.kind, model.n_own, self.lower, self.upper,
+                              self.check_axis, self.rho_low, self.rho_high)
+        if code != OK:
+            raise Unstable(REASONS[code], step, time, int(p.id[row]), tuple(p.x[row]),
+                           float(p.rho[row]))

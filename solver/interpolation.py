@@ -1,0 +1,66 @@
+"""SPH interpolation of particle fields onto arbitrary points (paper eq. 2), Shepard-normalised:
+
+    f(r) = sum_b (m_b/rho_b) f_b W(r - r_b, h) / sum_b (m_b/rho_b) W(r - r_b, h)
+
+The normalisation removes the kernel deficiency next to walls and free boundaries. Points with no
+particle within the support get NaN.
+"""
+import numpy as np
+from numba import njit
+
+from solver.kernels import SUPPORT, norm, w
+from solver.neighbours import Grid, cell_of, sort_into_cells
+
+
+@njit(cache=True)
+def _interpolate(points, x, vol, values, h, kernel, dim, origin, cell, ncx, ncy, order, start, out):
+    s = norm(kernel, dim)
+    nq = points.shape[0]
+    nv = values.shape[1]
+    acc = np.zeros(nv)
+    for q in range(nq):
+        cx = int(np.floor((points[q, 0] - origin[0]) / cell))
+        cy = int(np.floor((points[q, 1] - origin[1]) / cell))
+        acc[:] = 0.0
+        sw = 0.0
+        for oy in range(-1, 2):
+            yy = cy + oy
+            if yy < 0 or yy >= ncy:
+                continue
+            for ox in range(-1, 2):
+                xx = cx + ox
+                if xx < 0 or xx >= ncx:
+                    continue
+                c = yy * ncx + xx
+                for a in range(start[c], start[c + 1]):
+                    j = order[a]
+                    dx = points[q, 0] - x[j, 0]
+                    dy = points[q, 1] - x[j, 1]
+                    r = (dx * dx + dy * dy) ** 0.5
+                    if r >= SUPPORT * h:
+                        continue
+                    wv = vol[j] * w(kernel, r, h, s, dim)
+                    sw += wv
+                    for k in range(nv):
+                        acc[k] += wv * values[j, k]
+        for k in range(nv):
+            out[q, k] = acc[k] / sw if sw > 0.0 else np.nan
+
+
+def interpolate(points, x, vol, values, h, kernel_id):
+    """Values (N, k) carried by particles at x (N, 2) with volumes m/rho, at points (M, 2)."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    values = np.ascontiguousarray(np.atleast_2d(values.T).T, dtype=np.float64)
+    lower = np.minimum(points.min(axis=0), x.min(axis=0)) - SUPPORT * h
+    upper = np.maximum(points.max(axis=0), x.max(axis=0)) + SUPPORT * h
+    grid = Grid(lower, upper, SUPPORT * h)
+    n = x.shape[0]
+    cx = np.empty(n, dtype=np.int64)
+    cy = np.empty(n, dtype=np.int64)
+    cell_of(x, n, grid.origin, grid.cell, grid.shape[0], grid.shape[1], cx, cy)
+    order, start = sort_into_cells(cx, cy, np.arange(n, dtype=np.int64), *grid.shape)
+    out = np.empty((points.shape[0], values.shape[1]))
+    _interpolate(points, x, np.ascontiguousarray(vol, dtype=np.float64), values, float(h), kernel_id,
+                 2, grid.origin, grid.cell, grid.shape[0], grid.shape[1], order, start, out)
+    return out

@@ -1,0 +1,60 @@
+"""Smoothing kernels W(r, h) and dW/dr, both with support 2h.
+
+Cubic B-spline (M4), paper eq. (5), Monaghan (1992):
+    W(q) = s/h^d { 1 - 3/2 q^2 + 3/4 q^3  (0 <= q < 1);  1/4 (2 - q)^3  (1 <= q < 2);  0 (q >= 2) }
+    s = 10/(7 pi) in 2D, 1/pi in 3D.
+Wendland C2 (Wendland 1995; Dehnen & Aly 2012), written with support 2h:
+    2D: W(q) = 7/(4 pi h^2) (1 - q/2)^4 (2q + 1),   3D: W(q) = 21/(16 pi h^3) (1 - q/2)^4 (2q + 1).
+
+grad_a W_ab = (r_ab / r) dW/dr.  Kernels are chosen by an integer id (CUBIC_SPLINE, WENDLAND_C2) so
+the fused pair loops stay plain, cacheable numba functions.
+"""
+import math
+
+from numba import njit
+
+CUBIC_SPLINE = 0
+WENDLAND_C2 = 1
+KERNEL_IDS = {"cubic_spline": CUBIC_SPLINE, "wendland_c2": WENDLAND_C2}
+SUPPORT = 2.0  # support radius in units of h, for both kernels
+
+
+@njit(cache=True)
+def norm(kernel, dim):
+    """Normalisation s such that W = s / h^d f(q) integrates to 1."""
+    if kernel == CUBIC_SPLINE:
+        return 10.0 / (7.0 * math.pi) if dim == 2 else 1.0 / math.pi
+    return 7.0 / (4.0 * math.pi) if dim == 2 else 21.0 / (16.0 * math.pi)
+
+
+@njit(cache=True, inline="always")
+def w(kernel, r, h, s, dim):
+    """W(r, h) with precomputed normalisation s (see ``norm``)."""
+    q = r / h
+    hd = h * h if dim == 2 else h * h * h
+    if q >= 2.0:
+        return 0.0
+    if kernel == CUBIC_SPLINE:
+        if q < 1.0:
+            return s / hd * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        t = 2.0 - q
+        return s / hd * 0.25 * t * t * t
+    t = 1.0 - 0.5 * q
+    t2 = t * t
+    return s / hd * t2 * t2 * (2.0 * q + 1.0)
+
+
+@njit(cache=True, inline="always")
+def dwdr(kernel, r, h, s, dim):
+    """dW/dr (r, h); zero at and beyond r = 2h."""
+    q = r / h
+    hd1 = h * h * h if dim == 2 else h * h * h * h
+    if q >= 2.0:
+        return 0.0
+    if kernel == CUBIC_SPLINE:
+        if q < 1.0:
+            return s / hd1 * (-3.0 * q + 2.25 * q * q)
+        t = 2.0 - q
+        return s / hd1 * (-0.75 * t * t)
+    t = 1.0 - 0.5 * q
+    return s / hd1 * (-5.0 * q) * t * t * t

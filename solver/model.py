@@ -1,0 +1,95 @@
+"""The model: the particle state and its physics (Oceananigans' split: the time loop is elsewhere).
+
+``Model.evaluate`` runs the scheme (solver/scheme.py) on the current state and leaves the rates in
+``acc`` and ``drho``. Rows 0..n_own-1 are owned; rows after them are halo copies (periodic images, or
+other ranks' particles) refreshed from their owners before each pass that reads them.
+"""
+from dataclasses import fields
+
+import numpy as np
+
+from solver.halo import ALL_FIELDS
+from solver.neighbours import Grid
+from solver.particles import FLUID, Particles
+from solver.physics import shifting
+from solver.scheme import Scheme
+
+
+MAX_SHIFT = 0.1  # largest shift per step, in dx
+
+
+class Model:
+    def __init__(self, particles, domain, scheme: Scheme, halo):
+        self.scheme = scheme
+        self.domain = domain
+        self.halo = halo
+        self.n_own = len(particles)
+        self.p = particles
+        self.grid = Grid(np.array(domain.lower) - scheme.radius, np.array(domain.upper) + scheme.radius,
+                         scheme.radius)
+        self.rebuild()
+
+    # --- neighbour structure -------------------------------------------------------------------
+    def rebuild(self):
+        """Wrap periodic positions, store owned rows in cell order, refresh the halo, relist."""
+        own = self.owned()
+        if self.domain.periodic:
+            L = self.domain.period_x
+            xs = own.x[:, 0]
+            xs[xs < 0.0] += L
+            xs[xs >= L] -= L
+        own = own.take(self.grid.cell_order(own.x, own.id))
+        n_halo = self.halo.select(own.x, self.scheme.radius)
+        self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
+        self.v_visc = np.zeros_like(self.p.x)
+        self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)
+        self.nbr_start, self.nbr = self.grid.lists(self.p.x, self.p.id, self.n_own, self.scheme.radius)
+        self.x_built = self.p.x[:self.n_own].copy()
+        self.acc = np.zeros((self.n_own, self.p.dim))
+        self.drho = np.zeros(self.n_own)
+        self.fluid = self.p.kind[:self.n_own] == FLUID
+
+    def max_displacement(self):
+        d = self.p.x[:self.n_own] - self.x_built
+        return float(np.sqrt((d * d).sum(axis=1).max())) if self.n_own else 0.0
+
+    def maybe_rebuild(self):
+        """Rebuild when any particle may have moved by half the skin (a global decision)."""
+        if self.halo.max(self.max_displacement()) > 0.5 * self.scheme.skin:
+            self.rebuild()
+            return True
+        return False
+
+    # --- views ---------------------------------------------------------------------------------
+    def owned(self):
+        return self.p.take(np.arange(self.n_own))
+
+    def arrays(self):
+        a = {f.name: getattr(self.p, f.name) for f in fields(self.p)}
+        a["v_visc"] = self.v_visc
+        return a
+
+    def evaluate(self):
+        """Rates at the current state; returns (max |mu_ab|, max |a|) for the step-size limits."""
+        return self.scheme.evaluate(self)
+
+    def shift(self, dt):
+        """Particle shifting after a step (physics/shifting.py), on fluid rows."""
+        sch, n, p = self.scheme, self.n_own, self.p
+        self.halo.refresh(self.arrays(), n, ("x", "v", "rho"))
+        sch._wall_state(self)
+        dr = np.empty((n, p.dim))
+        dv = np.empty((n, p.dim))
+        shifting.shift(p.x, p.v, self.v_visc, p.rho, p.m, p.h, p.kind, self.nbr_start, self.nbr, n,
+                       sch.kernel, sch.norm, sch.dim, sch.support, sch.shifting, dt,
+                       MAX_SHIFT * sch.dx, dr, dv)
+        p.x[:n] += dr
+        p.v[:n] += dv
+
+    def snapshot(self, time, step):
+        """The owned particles as an output snapshot, rows sorted by id."""
+        own = self.owned()
+        order = np.argsort(own.id, kind="stable")
+        own = own.take(order)
+        return {"time": time, "step": step, "id": own.id, "kind": own.kind, "position": own.x,
+                "velocity": own.v, "density": own.rho, "pressure": own.p, "mass": own.m, "h": own.h}

@@ -1,0 +1,120 @@
+"""Cell lists and Verlet neighbour lists, in a fixed global order.
+
+Particles are binned into square cells of side >= the largest interaction radius on a grid whose origin
+and size are global (the same on every rank), so each neighbour is in one of the 3^d cells around a
+particle. A particle's neighbours are listed cell by cell in a fixed order (dy, then dx, from -1 to
++1) and, within a cell, by global particle id. A sum over that list therefore runs in an order that
+does not depend on how particles are stored or distributed over ranks, which is what makes results
+bitwise identical on any number of ranks. Building the lists costs O(N).
+
+The list includes a skin: it holds every pair closer than radius + skin at build time, and stays valid
+until some particle has moved by skin/2. Pairs beyond the kernel support contribute exactly zero.
+"""
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def cell_of(x, n, origin, cell, ncx, ncy, out_cx, out_cy):
+    """Integer cell coordinates of the first n rows of x, clamped into the grid."""
+    for i in range(n):
+        cx = int(np.floor((x[i, 0] - origin[0]) / cell))
+        cy = int(np.floor((x[i, 1] - origin[1]) / cell))
+        out_cx[i] = min(max(cx, 0), ncx - 1)
+        out_cy[i] = min(max(cy, 0), ncy - 1)
+
+
+@njit(cache=True)
+def sort_into_cells(cx, cy, ids, ncx, ncy):
+    """Order of rows by (cell, id) and the start of each cell in it (CSR, length ncx*ncy + 1).
+
+    Counting sort by cell, then insertion sort by id inside each cell (cells hold a handful of
+    particles, so this is linear in practice).
+    """
+    n = cx.shape[0]
+    ncell = ncx * ncy
+    start = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(n):
+        start[cy[i] * ncx + cx[i] + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = cy[i] * ncx + cx[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    for c in range(ncell):
+        for a in range(start[c] + 1, start[c + 1]):
+            row = order[a]
+            key = ids[row]
+            b = a - 1
+            while b >= start[c] and ids[order[b]] > key:
+                order[b + 1] = order[b]
+                b -= 1
+            order[b + 1] = row
+    return order, start
+
+
+@njit(cache=True)
+def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
+    """CSR neighbour lists (self included) of rows 0..n_own-1 among all rows, in the global order."""
+    r2max = radius * radius
+    counts = np.zeros(n_own + 1, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for i in range(n_own):
+                counts[i + 1] += counts[i]
+            nbr = np.empty(counts[n_own], dtype=np.int64)
+        for i in range(n_own):
+            k = counts[i]
+            found = 0
+            for oy in range(-1, 2):
+                yy = cy[i] + oy
+                if yy < 0 or yy >= ncy:
+                    continue
+                for ox in range(-1, 2):
+                    xx = cx[i] + ox
+                    if xx < 0 or xx >= ncx:
+                        continue
+                    c = yy * ncx + xx
+                    for a in range(start[c], start[c + 1]):
+                        j = order[a]
+                        dx = x[i, 0] - x[j, 0]
+                        dy = x[i, 1] - x[j, 1]
+                        if dx * dx + dy * dy < r2max:
+                            if sweep == 1:
+                                nbr[k + found] = j
+                            found += 1
+            if sweep == 0:
+                counts[i + 1] = found
+    return counts, nbr
+
+
+class Grid:
+    """The global cell grid: origin, cell side and shape. Plain data, the same on every rank."""
+
+    def __init__(self, lower, upper, cell):
+        self.origin = np.asarray(lower, dtype=np.float64)
+        self.cell = float(cell)
+        span = np.asarray(upper, dtype=np.float64) - self.origin
+        self.shape = tuple(int(np.ceil(s / cell)) + 1 for s in span)
+
+    def lists(self, x, ids, n_own, radius):
+        """Neighbour lists of the first n_own rows of x (all rows are candidates)."""
+        n = x.shape[0]
+        cx = np.empty(n, dtype=np.int64)
+        cy = np.empty(n, dtype=np.int64)
+        ncx, ncy = self.shape
+        cell_of(x, n, self.origin, self.cell, ncx, ncy, cx, cy)
+        order, start = sort_into_cells(cx, cy, ids, ncx, ncy)
+        return build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius)
+
+    def cell_order(self, x, ids):
+        """Rows sorted by (cell, id): a storage order with good memory locality."""
+        n = x.shape[0]
+        cx = np.empty(n, dtype=np.int64)
+        cy = np.empty(n, dtype=np.int64)
+        cell_of(x, n, self.origin, self.cell, self.shape[0], self.shape[1], cx, cy)
+        order, _ = sort_into_cells(cx, cy, ids, self.shape[0], self.shape[1])
+        return order

@@ -1,0 +1,14 @@
+"""Pressure gradient in the momentum equation, paper eqs. (9)-(10) (Monaghan 1992):
+
+    (d v_a/dt)_p = - sum_b m_b (P_a/rho_a^2 + P_b/rho_b^2) grad_a W_ab
+
+The symmetric form conserves linear momentum pair by pair. Artificial viscosity Pi_ab (viscosity.py)
+enters the same bracket.
+"""
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def pressure_factor(p_a, rho_a, p_b, rho_b):
+    """P_a/rho_a^2 + P_b/rho_b^2; multiply by -m_b grad_a W_ab."""
+    return p_a / (rho_a * rho_a) + p_b / (rho_b * rho_b)

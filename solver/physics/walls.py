@@ -1,0 +1,77 @@
+"""Wall treatments.
+
+Dynamic boundary particles (Crespo, Gomez-Gesteira & Dalrymple 2007): wall particles on the fluid
+lattice, several layers deep, that evolve density by continuity (from fluid neighbours only) and get
+pressure from the EOS, with prescribed position and velocity.
+
+Viscous wall velocity (Morris et al. 1997; Adami, Hu & Adams 2012, eq. 22): for the viscous term only,
+    v_w = 2 v_wall - (sum_f v_f W_wf) / (sum_f W_wf)
+over the wall particle's fluid neighbours f, so that the no-slip condition holds at the wall surface
+rather than about half a kernel further out.
+
+Extrapolated wall pressure (Adami et al. 2012, eq. 27, with no body force normal to the walls here):
+    P_w = (sum_f P_f W_wf) / (sum_f W_wf),   rho_w = EOS^-1(P_w).
+
+Repulsive boundary (Monaghan 1994; Monaghan & Kos 1999): a row of wall particles acting on fluid
+particles closer than r0 with the central force per unit mass
+    f = D ((r0/r)^p1 - (r0/r)^p2) r_ab / r^2,   p1 = 12, p2 = 4, D = c0^2.
+"""
+from numba import njit
+
+from solver.kernels import w
+
+REPULSIVE_P1 = 12
+REPULSIVE_P2 = 4
+
+
+@njit(cache=True)
+def extrapolate(x, v, p, kind, wall_v, nbr_start, nbr, n_own, kernel, h, s, dim, support,
+                with_pressure, v_visc, p_out):
+    """Viscous-term velocity (and optionally pressure) of every owned wall particle.
+
+    Fluid rows get v_visc = v. A wall particle without fluid neighbours keeps its prescribed velocity.
+    """
+    for i in range(n_own):
+        if kind[i] == 0:
+            v_visc[i, 0] = v[i, 0]
+            v_visc[i, 1] = v[i, 1]
+            continue
+        sw = 0.0
+        su = 0.0
+        sv = 0.0
+        sp = 0.0
+        for k in range(nbr_start[i], nbr_start[i + 1]):
+            j = nbr[k]
+            if kind[j] != 0:
+                continue
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            r = (dx * dx + dy * dy) ** 0.5
+            hij = 0.5 * (h[i] + h[j])
+            if r >= support * hij:
+                continue
+            wij = w(kernel, r, hij, s, dim)
+            sw += wij
+            su += v[j, 0] * wij
+            sv += v[j, 1] * wij
+            sp += p[j] * wij
+        if sw > 0.0:
+            v_visc[i, 0] = 2.0 * wall_v[i, 0] - su / sw
+            v_visc[i, 1] = 2.0 * wall_v[i, 1] - sv / sw
+            if with_pressure:
+                p_out[i] = sp / sw
+        else:
+            v_visc[i, 0] = wall_v[i, 0]
+            v_visc[i, 1] = wall_v[i, 1]
+            if with_pressure:
+                p_out[i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def repulsive_factor(d, r0, r2):
+    """D ((r0/r)^12 - (r0/r)^4) / r^2 for r < r0, else 0; multiply by r_ab."""
+    if r2 >= r0 * r0:
+        return 0.0
+    s2 = r0 * r0 / r2
+    s4 = s2 * s2
+    return d * (s4 * s4 * s4 - s4) / r2

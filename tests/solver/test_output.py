@@ -1,0 +1,241 @@
+"""The output contract (solver/output.py): files, layouts, accuracy of fields and profiles, atomicity.
+
+Synthetic snapshots stand in for a run: particles on a lattice carrying a known velocity field
+(the exact Poiseuille profile; a cavity vortex from a stream function with a known minimum).
+"""
+import json
+
+import h5py
+import numpy as np
+import pytest
+import xarray as xr
+
+import solver.output as output
+from solver.cases import poiseuille
+from solver.kernels import KERNEL_IDS
+from solver.output import Outputs
+from solver.params import resolve
+from solver.profiles import profiles_dataset
+
+H_OVER_DX = 1.3
+LAYERS = 3
+KERNEL = KERNEL_IDS["cubic_spline"]
+# Cavity test vortex: psi = -A g(x) f(y), g = x^2 (1 - x), f = y^3 (1 - y): minimum at (2/3, 3/4).
+VORTEX = (2.0 / 3.0, 0.75)
+
+
+def lattice(nx, ny, dx, x0=0.0, y0=0.0):
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny))
+    return np.column_stack([x0 + (i.ravel() + 0.5) * dx, y0 + (j.ravel() + 0.5) * dx])
+
+
+def make_snapshot(fluid, walls, fluid_velocity, dx, rho0, time, step):
+    """A snapshot dict per the contract: ids sorted with gaps, walls at rest, density varying in y."""
+    position = np.concatenate([fluid, walls])
+    n, nf = len(position), len(fluid)
+    kind = np.r_[np.zeros(nf), np.ones(n - nf)].astype(np.int8)
+    velocity = np.zeros((n, 2))
+    velocity[:nf] = fluid_velocity
+    density = rho0 * (1.0 + 1e-3 * np.sin(1e4 * position[:, 1]))  # uniform along x (periodic)
+    return {"time": time, "step": step, "id": 3 * np.arange(n, dtype=np.int64) + 7, "kind": kind,
+            "position": position, "velocity": velocity, "density": density,
+            "pressure": 10.0 * (density / rho0 - 1.0), "mass": np.full(n, rho0 * dx * dx)}
+
+
+def poiseuille_snapshot(params, t, step):
+    length, n, nx = params["length"], params["resolution"], params["periodic_particles"]
+    dx = length / n
+    fluid = lattice(nx, n, dx)
+    walls = np.concatenate([lattice(nx, LAYERS, dx, 0.0, -LAYERS * dx), lattice(nx, LAYERS, dx, 0.0, length)])
+    u = poiseuille.exact_u(fluid[:, 1], t, params["body_force"], params["nu"], length)
+    return make_snapshot(fluid, walls, np.column_stack([u, np.zeros_like(u)]), dx, params["rho0"], t, step)
+
+
+def cavity_velocity(points, length, lid):
+    x, y = points[:, 0] / length, points[:, 1] / length
+    a = 20.0 * lid
+    u = -a * x**2 * (1 - x) * (3 * y**2 - 4 * y**3)      # d psi / dy
+    v = a * (2 * x - 3 * x**2) * y**3 * (1 - y)          # -d psi / dx
+    return np.column_stack([u, v])
+
+
+def cavity_snapshot(params, t, step):
+    length, n = params["length"], params["resolution"]
+    dx = length / n
+    fluid = lattice(n, n, dx)
+    box = lattice(n + 2 * LAYERS, n + 2 * LAYERS, dx, -LAYERS * dx, -LAYERS * dx)
+    inside = np.all((box > 0) & (box < length), axis=1)
+    vel = cavity_velocity(fluid, length, params["lid_velocity"]) * min(1.0, t + 0.5)
+    return make_snapshot(fluid, box[~inside], vel, dx, params["rho0"], t, step)
+
+
+def run_writer(directory, case, params, snapshots, finish=True):
+    dx = params["length"] / params["resolution"]
+    out = Outputs(directory, case, params, "test-1.0", KERNEL, H_OVER_DX * dx, dx)
+    for snap in snapshots:
+        out.snapshot(snap)
+    files = out.finish({"steps": 10, "density_range": [np.float64(0.99), 1.01]}) if finish else None
+    return out, files
+
+
+@pytest.fixture(scope="module")
+def poiseuille_run(tmp_path_factory):
+    params = resolve("poiseuille", {"resolution": 20, "periodic_particles": 10})
+    snaps = [poiseuille_snapshot(params, t, k) for k, t in enumerate((0.0, 0.1, 1.0))]
+    directory = tmp_path_factory.mktemp("poiseuille")
+    out, files = run_writer(directory, "poiseuille", params, snaps)
+    return directory, params, snaps, out, files
+
+
+@pytest.fixture(scope="module")
+def cavity_run(tmp_path_factory):
+    params = resolve("cavity", {"resolution": 40, "t_end": 1.0})
+    snaps = [cavity_snapshot(params, t, k) for k, t in enumerate((0.0, 1.0))]
+    directory = tmp_path_factory.mktemp("cavity")
+    out, files = run_writer(directory, "cavity", params, snaps)
+    return directory, params, snaps, out, files
+
+
+def test_particles_h5_layout(poiseuille_run):
+    directory, params, snaps, _, _ = poiseuille_run
+    with h5py.File(directory / "particles.h5", "r") as f:
+        assert json.loads(f.attrs["parameters"]) == params
+        assert f.attrs["version"] == "test-1.0"
+        assert list(f["snapshots"]) == ["000000", "000001", "000002"]
+        for name, snap in zip(sorted(f["snapshots"]), snaps):
+            g = f["snapshots"][name]
+            assert g.attrs["time"] == snap["time"] and g.attrs["step"] == snap["step"]
+            assert g["id"].dtype == np.int64 and g["kind"].dtype == np.int8
+            assert np.all(np.diff(g["id"][:]) > 0)
+            for key in ("position", "velocity", "density", "pressure", "mass"):
+                assert g[key].dtype == np.float64
+                np.testing.assert_array_equal(g[key][:], snap[key])
+            assert g["position"].shape == (len(snap["id"]), 2)
+            assert g["velocity"].attrs["units"] == "m/s"
+
+
+def test_unsorted_rows_are_refused(tmp_path, poiseuille_run):
+    _, params, snaps, _, _ = poiseuille_run
+    snap = dict(snaps[0], id=snaps[0]["id"][::-1].copy())
+    dx = params["length"] / params["resolution"]
+    with pytest.raises(ValueError, match="sorted by id"):
+        Outputs(tmp_path, "poiseuille", params, "v", KERNEL, H_OVER_DX * dx, dx).snapshot(snap)
+
+
+def test_fields_nc_poiseuille(poiseuille_run):
+    directory, params, _, _, _ = poiseuille_run
+    with xr.open_dataset(directory / "fields.nc", engine="h5netcdf") as ds:
+        assert ds.u.dims == ("time", "y", "x")
+        assert ds.sizes == {"time": 3, "y": 20, "x": 10}
+        for name in ("u", "v", "p", "rho", "x", "y", "time"):
+            assert ds[name].attrs["units"]
+        assert json.loads(ds.attrs["parameters"]) == params
+        v0 = poiseuille.peak_velocity(params)
+        h = H_OVER_DX * params["length"] / params["resolution"]
+        frame = ds.isel(time=-1)
+        interior = (frame.y > 2 * h) & (frame.y < params["length"] - 2 * h)
+        exact = poiseuille.exact_u(frame.y.values, 1.0, params["body_force"], params["nu"], params["length"])
+        error = np.abs(frame.u.values - exact[:, None]).max(axis=1) / v0
+        assert error[interior.values].max() < 1e-2
+        # the periodic images make the end columns as complete as the middle ones
+        np.testing.assert_allclose(frame.u.values[:, 0], frame.u.values[:, 5], rtol=0, atol=1e-9 * v0)
+
+
+def test_profiles_nc_poiseuille(poiseuille_run):
+    directory, params, snaps, _, _ = poiseuille_run
+    with xr.open_dataset(directory / "profiles.nc", engine="h5netcdf") as ds:
+        assert ds.u.dims == ("time", "y") and ds.sizes["y"] == 20
+        assert float(ds.max_error.max()) < 1e-6
+        np.testing.assert_allclose(ds.u.values, ds.u_exact.values, atol=1e-9)
+    from solver.profiles import poiseuille_error
+
+    assert poiseuille_error(snaps[1], params, params["length"] / params["resolution"]) < 1e-6
+
+
+def test_fields_nc_cavity(cavity_run):
+    directory, params, _, _, _ = cavity_run
+    length = params["length"]
+    with xr.open_dataset(directory / "fields.nc", engine="h5netcdf") as ds:
+        assert ds.sizes == {"time": 2, "y": 40, "x": 40}
+        frame = ds.isel(time=-1)
+        gx, gy = np.meshgrid(frame.x.values, frame.y.values)
+        exact = cavity_velocity(np.column_stack([gx.ravel(), gy.ravel()]), length, params["lid_velocity"])
+        h = H_OVER_DX * length / params["resolution"]
+        inner = ((gx > 2 * h) & (gx < length - 2 * h) & (gy > 2 * h) & (gy < length - 2 * h)).ravel()
+        scale = np.abs(exact[:, 0]).max()
+        assert np.abs(frame.u.values.ravel() - exact[:, 0])[inner].max() < 0.02 * scale
+
+
+def test_profiles_nc_cavity(cavity_run):
+    directory, params, snaps, _, _ = cavity_run
+    with xr.open_dataset(directory / "profiles.nc", engine="h5netcdf") as ds:
+        assert ds.u.dims == ("time", "y_line") and ds.v.dims == ("time", "x_line")
+        assert abs(float(ds.vortex_x[-1]) - VORTEX[0]) < 0.01
+        assert abs(float(ds.vortex_y[-1]) - VORTEX[1]) < 0.01
+        assert "reference_vortex_centres_re1" in ds.attrs
+        assert "ghia_u" not in ds  # Re = 1 has no Ghia table
+    from solver.profiles import cavity_vortex_centre
+
+    h = H_OVER_DX * params["length"] / params["resolution"]
+    x_c, y_c = cavity_vortex_centre(snaps[0], params, h, KERNEL)
+    assert abs(x_c - VORTEX[0]) < 0.01 and abs(y_c - VORTEX[1]) < 0.01
+    at_rest = dict(snaps[0], velocity=np.zeros_like(snaps[0]["velocity"]))
+    assert np.isnan(cavity_vortex_centre(at_rest, params, h, KERNEL)).all()
+
+
+def test_ghia_reference_when_re_matches(cavity_run):
+    directory, params, _, out, _ = cavity_run
+    re100 = dict(params, nu=params["lid_velocity"] * params["length"] / 100.0)
+    ds = profiles_dataset("cavity", out._times, out._profiles, re100, "{}")
+    assert ds.attrs["ghia_re"] == 100 and ds.sizes["ghia_y"] == 17
+    assert float(ds.ghia_u.sel(ghia_y=1.0)) == 1.0
+
+
+def test_finish_writes_summary_and_pngs(poiseuille_run, cavity_run):
+    for directory, _, _, _, files in (poiseuille_run, cavity_run):
+        names = {p.split("/")[-1] for p in files}
+        summary = json.loads((directory / "summary.json").read_text())
+        assert summary["steps"] == 10 and summary["density_range"] == [0.99, 1.01]
+        assert set(summary["files"]) == names
+        for png in (n for n in names if n.endswith(".png")):
+            assert (directory / png).read_bytes()[:4] == b"\x89PNG"
+        assert not list(directory.glob(".*"))  # no working or temporary files left
+    def names(run):
+        return {p.split("/")[-1] for p in run[4]}
+
+    assert {"poiseuille_profiles.png", "poiseuille_error.png"} <= names(poiseuille_run)
+    assert {"cavity_centrelines.png", "cavity_velocity.png"} <= names(cavity_run)
+
+
+def test_interrupted_snapshot_leaves_last_good_files(tmp_path, monkeypatch, poiseuille_run):
+    _, params, snaps, _, _ = poiseuille_run
+    out, _ = run_writer(tmp_path, "poiseuille", params, snaps[:2], finish=False)
+    real = output.write_column
+
+    def failing(group, key, data, units):
+        if key == "density":
+            raise OSError("disk full (simulated)")
+        real(group, key, data, units)
+
+    monkeypatch.setattr(output, "write_column", failing)
+    with pytest.raises(OSError, match="simulated"):
+        out.snapshot(snaps[2])
+    # The abandoned writer left valid files under the final names, with the two good snapshots.
+    with h5py.File(tmp_path / "particles.h5", "r") as f:
+        assert list(f["snapshots"]) == ["000000", "000001"]
+        np.testing.assert_array_equal(f["snapshots/000001/velocity"][:], snaps[1]["velocity"])
+    with xr.open_dataset(tmp_path / "fields.nc", engine="h5netcdf") as ds:
+        assert ds.sizes["time"] == 2
+    assert not list(tmp_path.glob("*.tmp")) and not list(tmp_path.glob(".*.tmp"))
+    # the writer recovers: the next snapshot gets the next number
+    monkeypatch.setattr(output, "write_column", real)
+    out.snapshot(snaps[2])
+    with h5py.File(tmp_path / "particles.h5", "r") as f:
+        assert list(f["snapshots"]) == ["000000", "000001", "000002"]
+
+
+def test_write_json_atomic(tmp_path):
+    path = Outputs.write_json_atomic(tmp_path / "progress.json", {"a": np.int64(3), "b": float("nan"),
+                                                                  "c": np.arange(2.0)})
+    assert json.loads(path.read_text()) == {"a": 3, "b": None, "c": [0.0, 1.0]}
+    assert [p.name for p in tmp_path.iterdir()] == ["progress.json"]
