@@ -9,6 +9,34 @@ positions and evolve density only. The step size comes from the rates at the sta
 (Scheme.time_step), reduced over all ranks, and is clipped so output times are hit exactly.
 """
 import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0):
+    """Save the state at the start of the step in (x0, v0, rho0) and advance half a step."""
+    for i in range(n):
+        rho0[i] = rho[i]
+        rho[i] += half * drho[i]
+        for d in range(x.shape[1]):
+            x0[i, d] = x[i, d]
+            v0[i, d] = v[i, d]
+            if fluid[i]:
+                x[i, d] += half * v[i, d]
+                v[i, d] += half * acc[i, d]
+
+
+@njit(cache=True)
+def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0):
+    """The full step from the start-of-step state, with the rates at the midpoint."""
+    for i in range(n):
+        eps = -drho[i] / rho[i] * dt
+        rho[i] = rho0[i] * (2.0 - eps) / (2.0 + eps)
+        if fluid[i]:
+            for d in range(x.shape[1]):
+                v_new = v0[i, d] + dt * acc[i, d]
+                x[i, d] = x0[i, d] + 0.5 * dt * (v0[i, d] + v_new)
+                v[i, d] = v_new
 
 
 class Midpoint:
@@ -24,21 +52,11 @@ class Midpoint:
         max_mu, max_acc = m.evaluate()
         h_min = float(p.h[:n].min()) if n else m.scheme.h0
         dt = m.halo.min(min(m.scheme.time_step(max_mu, max_acc, h_min), dt_max))
-        fluid = m.fluid
-        x0 = p.x[:n].copy()
-        v0 = p.v[:n].copy()
-        rho0 = p.rho[:n].copy()
-        half = 0.5 * dt
-        p.x[:n][fluid] += half * v0[fluid]
-        p.v[:n][fluid] += half * m.acc[fluid]
-        p.rho[:n] += half * m.drho
+        if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
+            self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
+        predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0)
         m.evaluate()
-        rho_half = p.rho[:n]
-        eps = -m.drho / rho_half * dt
-        v_new = v0[fluid] + dt * m.acc[fluid]
-        p.v[:n][fluid] = v_new
-        p.x[:n][fluid] = x0[fluid] + half * (v0[fluid] + v_new)
-        p.rho[:n] = rho0 * (2.0 - eps) / (2.0 + eps)
+        correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0)
         if m.scheme.shifting > 0.0:
             m.shift(dt)
         return dt

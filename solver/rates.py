@@ -44,8 +44,12 @@ def summation_density(x, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, supp
 def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
            kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
            repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho):
-    """Accelerations and density rates of the owned rows; returns max |mu_ab| over fluid pairs."""
+    """Accelerations and density rates of the owned rows.
+
+    Returns (max |mu_ab| over fluid pairs, max |a| over fluid particles) for the step-size limits.
+    """
     max_mu = 0.0
+    max_acc2 = 0.0
     for i in range(n_own):
         ax = 0.0
         ay = 0.0
@@ -106,10 +110,14 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
                 ax += fv * (v_visc[i, 0] - v_visc[j, 0])
                 ay += fv * (v_visc[i, 1] - v_visc[j, 1])
         if fluid_i:
-            out_acc[i, 0] = ax + fx
-            out_acc[i, 1] = ay + fy
+            ax += fx
+            ay += fy
+            out_acc[i, 0] = ax
+            out_acc[i, 1] = ay
+            if ax * ax + ay * ay > max_acc2:
+                max_acc2 = ax * ax + ay * ay
         else:
             out_acc[i, 0] = 0.0
             out_acc[i, 1] = 0.0
         out_drho[i] = dr
-    return max_mu
+    return max_mu, max_acc2 ** 0.5

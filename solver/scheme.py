@@ -63,14 +63,11 @@ class Scheme:
             p.h[:] = self.h0 * (self.rho0 / p.rho) ** (1.0 / self.dim)
         eos.pressure(p.rho, self.rho0, self.c0, p.p)
         self._wall_state(model)
-        max_mu = rates.forces(
+        return rates.forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.nbr_start, model.nbr, n,
             self.kernel, self.norm, self.dim, self.support, self.nu, self.rho0, self.c0, self.alpha,
             self.laminar, self.artificial, self.repulsive, self.repulsive_d, self.repulsive_r0,
             self.body_force[0], self.body_force[1], model.acc, model.drho)
-        fluid_acc = model.acc[model.fluid]
-        max_acc = float(np.sqrt((fluid_acc * fluid_acc).sum(axis=1).max())) if fluid_acc.size else 0.0
-        return max_mu, max_acc
 
     def _wall_state(self, model):
         """Viscous-term velocity of every row (and the extrapolated wall pressure, if chosen)."""

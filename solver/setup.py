@@ -56,6 +56,12 @@ def resolve_auto(case_name, params):
     dx = params["length"] / params["resolution"]
     if out["sound_speed"] == "auto":
         out["sound_speed"] = sound_speed(params, case, dx)
+        if out["sound_speed"] <= 0.0:
+            from solver.params import ParameterError
+
+            raise ParameterError("sound_speed", "auto", "a number > 0 when the case has no velocity "
+                                 "or force scale (lid_velocity or body_force is 0)",
+                                 "cannot be derived:")
     return out
 
 

@@ -47,6 +47,7 @@ class Simulation:
         self.warm_up()
         on_output(self.model.snapshot(self.time, self.step))
         self._track_density()
+        n_out = 1
         next_out = self.output_interval
         start = last_report = clock.perf_counter()
         eps = 1e-9 * self.t_end
@@ -67,7 +68,8 @@ class Simulation:
                     self.wall_seconds = clock.perf_counter() - start
                     self._track_density()
                     on_output(self.model.snapshot(self.time, self.step))
-                    next_out += self.output_interval
+                    n_out += 1
+                    next_out = n_out * self.output_interval
                 now = clock.perf_counter()
                 if on_progress and now - last_report >= progress_every:
                     self.wall_seconds = now - start

@@ -1,0 +1,63 @@
+"""Kernels: normalised, compactly supported, with a consistent and antisymmetric gradient."""
+import numpy as np
+import pytest
+
+from solver.kernels import CUBIC_SPLINE, WENDLAND_C2, dwdr, norm, w
+
+KERNELS = {"cubic_spline": CUBIC_SPLINE, "wendland_c2": WENDLAND_C2}
+
+
+def radial_integral(kernel, h, n=200001):
+    """int_0^2h W(r) 2 pi r dr by Simpson's rule (2D)."""
+    r = np.linspace(0.0, 2.0 * h, n)
+    s = norm(kernel, 2)
+    f = np.array([w(kernel, ri, h, s, 2) for ri in r]) * 2.0 * np.pi * r
+    dr = r[1] - r[0]
+    return dr / 3.0 * (f[0] + f[-1] + 4.0 * f[1:-1:2].sum() + 2.0 * f[2:-1:2].sum())
+
+
+@pytest.mark.parametrize("name", KERNELS)
+@pytest.mark.parametrize("h", [1e-5, 1.0])
+def test_kernel_integrates_to_one(name, h):
+    assert abs(radial_integral(KERNELS[name], h) - 1.0) < 1e-6
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_kernel_vanishes_beyond_support(name):
+    k = KERNELS[name]
+    s = norm(k, 2)
+    assert w(k, 2.0, 1.0, s, 2) == 0.0 and dwdr(k, 2.0, 1.0, s, 2) == 0.0
+    assert w(k, 3.0, 1.0, s, 2) == 0.0
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_derivative_matches_finite_difference(name):
+    k = KERNELS[name]
+    s = norm(k, 2)
+    for r in np.linspace(0.05, 1.95, 39):
+        e = 1e-6
+        fd = (w(k, r + e, 1.0, s, 2) - w(k, r - e, 1.0, s, 2)) / (2 * e)
+        assert dwdr(k, r, 1.0, s, 2) == pytest.approx(fd, rel=1e-6, abs=1e-9)
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_pair_forces_are_equal_and_opposite(name):
+    """grad_a W_ab = -grad_b W_ba as the force pass computes it: m_a a_a = -m_b a_b for a lone pair."""
+    from solver.rates import forces
+
+    k = KERNELS[name]
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        x = rng.uniform(0, 1.5, (2, 2))
+        v = rng.normal(size=(2, 2))
+        rho = rng.uniform(990, 1010, 2)
+        p = rng.uniform(-5, 5, 2)
+        m = rng.uniform(0.5, 2.0, 2)
+        h = np.ones(2)
+        acc = np.zeros((2, 2))
+        drho = np.zeros(2)
+        start = np.array([0, 2, 4])
+        nbr = np.array([0, 1, 0, 1])
+        forces(x, v, v, rho, p, m, h, np.zeros(2, np.int8), start, nbr, 2, k, norm(k, 2), 2, 2.0,
+               1e-3, 1000.0, 10.0, 0.5, True, True, False, 0.0, 1.0, 0.0, 0.0, acc, drho)
+        np.testing.assert_allclose(m[0] * acc[0], -m[1] * acc[1], rtol=1e-13, atol=1e-300)

@@ -1,0 +1,45 @@
+"""Lid-driven cavity at Re = 1 against the primary vortex centre of Schreiber & Keller (1983) and
+the paper's SPH (0.50, 0.765)."""
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.slow
+TARGET = (0.50, 0.765)
+
+
+def kinetic_energy(out, t):
+    with h5py.File(out / "particles.h5") as f:
+        snaps = f["snapshots"]
+        times = {name: snaps[name].attrs["time"] for name in snaps}
+        name = min(times, key=lambda k: abs(times[k] - t))
+        g = snaps[name]
+        fluid = g["kind"][:] == 0
+        v = g["velocity"][:][fluid]
+        return 0.5 * float((g["mass"][:][fluid] * (v * v).sum(axis=1)).sum()), times[name]
+
+
+def test_paper_set_up_finds_the_vortex_centre(run):
+    r = run("cavity")
+    assert r.result.state == "succeeded", r.result.message  # no particle left the cavity
+    x, y = r.summary["figures"]["vortex_centre"]
+    print(f"vortex centre 40x40: ({x:.4f}, {y:.4f})")
+    assert abs(x - TARGET[0]) <= 0.01 and abs(y - TARGET[1]) <= 0.01
+    low, high = r.summary["density_range"]
+    assert 0.97 <= low and high <= 1.03
+    t_end = r.summary["time"]
+    e_end, _ = kinetic_energy(r.out, t_end)
+    e_before, _ = kinetic_energy(r.out, t_end - 1.0)  # one viscous time l^2/nu earlier
+    change = abs(e_end - e_before) / e_end
+    print(f"kinetic energy change over the last viscous time: {change:.3%}")
+    assert change < 0.01
+
+
+@pytest.mark.parametrize("variant", [{"boundary": "repulsive"}, {"wall_velocity": "prescribed"}],
+                         ids=["repulsive", "prescribed"])
+def test_other_walls_keep_the_fluid_inside(run, variant):
+    r = run("cavity", t_end=1.0, **variant)
+    assert r.result.state == "succeeded", r.result.message
+    print(f"{variant}: vortex centre {r.summary['figures']['vortex_centre']}")
