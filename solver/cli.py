@@ -4,6 +4,7 @@ Errors in what the user typed end with one line on stderr and exit status 2; an 
 exit status 3; an interrupted one with 130. No tracebacks for expected failures.
 """
 import argparse
+import os
 import sys
 
 from solver.params import ParameterError
@@ -48,6 +49,8 @@ def _cmd_run(args):
     params = _resolve(args.case, args.config, args.set)
     out = args.out or f"out/{args.case}"
     result = run_case(args.case, params, out, progress_bar=not args.quiet and sys.stderr.isatty())
+    if not result.root:  # another MPI rank: rank 0 reports
+        return {"failed": EXIT_UNSTABLE, "interrupted": EXIT_INTERRUPTED}.get(result.state, 0)
     s = result.summary
     print(f"wcsph: {result.state}: {s['steps']} steps to t = {s['time']:.6g} s, "
           f"{s['particles']} particles, {s['wall_seconds']:.1f} s loop "
@@ -95,11 +98,17 @@ def main(argv=None):
     try:
         return handler[args.command](args)
     except ParameterError as exc:
-        print(f"wcsph: error: {exc}", file=sys.stderr)
+        _error(exc)
         return EXIT_BAD_INPUT
     except (OSError, ValueError) as exc:  # unreadable config, bad TOML, unwritable output dir
-        print(f"wcsph: error: {exc}", file=sys.stderr)
+        _error(exc)
         return EXIT_BAD_INPUT
+
+
+def _error(exc):
+    """One line on stderr; under mpiexec every rank meets the same bad input, and rank 0 says it."""
+    if os.environ.get("PMI_RANK", "0") == "0":
+        print(f"wcsph: error: {exc}", file=sys.stderr)
 
 
 if __name__ == "__main__":

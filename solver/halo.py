@@ -2,7 +2,8 @@
 
 On one process the only halo is the periodic images: with periodic x, particles within ``band`` of
 x = 0 are copied to x + L and those within ``band`` of x = L to x - L. The MPI strips
-(solver/decomposition.py) provide the same two methods for neighbours on other ranks.
+(solver/decomposition.py: Strips) provide the same methods for neighbours on other ranks, plus
+migration at rebuilds, the gather of output snapshots and the per-step agreement on stop/failure.
 
 An image's position is always computed as (owner's x) + shift, whoever computes it, so that a pair's
 distance, and with it every sum, is bitwise the same however the domain is split.
@@ -46,8 +47,23 @@ class PeriodicImages:
             if name == "x":
                 a[rows, 0] += self.shift
 
+    def migrate(self, particles):
+        """The owned particles after a rebuild's migration (one process: all of them)."""
+        return particles
+
+    def gather(self, particles):
+        """Every rank's owned particles, on rank 0 (None elsewhere)."""
+        return particles
+
+    def agree(self, stop, error):
+        """The stop request and the state check's error, agreed by every rank."""
+        return stop, error
+
     def min(self, value):
         return value
 
     def max(self, value):
+        return value
+
+    def sum(self, value):
         return value

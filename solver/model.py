@@ -31,13 +31,16 @@ class Model:
 
     # --- neighbour structure -------------------------------------------------------------------
     def rebuild(self):
-        """Wrap periodic positions, store owned rows in cell order, refresh the halo, relist."""
+        """Wrap periodic positions, migrate to the owners, store owned rows in cell order, refresh
+        the halo, relist."""
         own = self.owned()
         if self.domain.periodic:
             L = self.domain.period_x
             xs = own.x[:, 0]
             xs[xs < 0.0] += L
             xs[xs >= L] -= L
+        own = self.halo.migrate(own)
+        self.n_own = len(own)
         own = own.take(self.grid.cell_order(own.x, own.id))
         n_halo = self.halo.select(own.x, self.scheme.radius)
         self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
@@ -87,8 +90,11 @@ class Model:
         p.v[:n] += dv
 
     def snapshot(self, time, step):
-        """The owned particles as an output snapshot, rows sorted by id."""
-        own = self.owned()
+        """The particles of every rank as an output snapshot on rank 0, rows sorted by id (None on
+        the other ranks)."""
+        own = self.halo.gather(self.owned())
+        if own is None:
+            return None
         order = np.argsort(own.id, kind="stable")
         own = own.take(order)
         return {"time": time, "step": step, "id": own.id, "kind": own.kind, "position": own.x,

@@ -20,8 +20,9 @@ except PackageNotFoundError:  # running from a source tree
 
 
 class RunResult:
-    def __init__(self, state, summary, message=None):
+    def __init__(self, state, summary, message=None, root=True):
         self.state, self.summary, self.message = state, summary, message
+        self.root = root  # False on the MPI ranks other than 0, which write and print nothing
 
 
 def run_case(case_name, params, out_dir, progress_bar=True):
@@ -29,27 +30,48 @@ def run_case(case_name, params, out_dir, progress_bar=True):
 
     state is 'succeeded', 'interrupted' (SIGINT/SIGTERM: stopped cleanly, last snapshot kept) or
     'failed' (unstable: the message says where and when; the last good snapshot is kept).
+
+    Under mpiexec with several ranks every rank runs this on its strip (solver/decomposition.py);
+    rank 0 gathers the snapshots and alone writes the files and the progress. An exception on one
+    rank ends every rank (MPI_Abort) with that rank's message.
     """
+    from solver.decomposition import Strips, guarded, world_from_environment
+
+    rank, size = world_from_environment()
+    if size > 1:
+        return guarded(_run_case, case_name, params, out_dir, progress_bar, rank, Strips.world)
+    return _run_case(case_name, params, out_dir, progress_bar)
+
+
+def _run_case(case_name, params, out_dir, progress_bar=True, rank=0, halo=None):
+    from solver.decomposition import install_test_failure
     from solver.output import Outputs
 
+    root = rank == 0
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    if root:
+        out_dir.mkdir(parents=True, exist_ok=True)
     params = resolve_auto(case_name, params)
-    model, case = build(case_name, params)
+    model, case = build(case_name, params, halo)
     sim = simulation_for(model, params)
-    outputs = Outputs(out_dir, case_name, params, VERSION, model.scheme.kernel, model.scheme.h0,
-                      model.scheme.dx)
-    progress = Progress(out_dir / "progress.json", params["t_end"], outputs, progress_bar)
+    install_test_failure(sim, rank)
+    outputs = progress = None
+    if root:
+        outputs = Outputs(out_dir, case_name, params, VERSION, model.scheme.kernel, model.scheme.h0,
+                          model.scheme.dx)
+        progress = Progress(out_dir / "progress.json", params["t_end"], outputs, progress_bar)
     previous = {s: signal.signal(s, sim.request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     state, message = "succeeded", None
     last = {}
 
     def on_output(snap):
+        if snap is None:  # another rank writes the files
+            return
         last["snap"] = snap
         outputs.snapshot(snap)
 
     try:
-        sim.run(on_output, progress.update)
+        sim.run(on_output, progress.update if root else None)
         if sim.stopped_by == "interrupted":
             state, message = "interrupted", f"stopped by a signal at t = {sim.time:.6g} s"
     except Unstable as exc:
@@ -58,9 +80,10 @@ def run_case(case_name, params, out_dir, progress_bar=True):
         for s, handler in previous.items():
             signal.signal(s, handler)
     summary = make_summary(sim, model, case_name, params, last.get("snap"), state, message)
-    outputs.finish(summary)
-    progress.finish(sim, state, message)
-    return RunResult(state, summary, message)
+    if root:
+        outputs.finish(summary)
+        progress.finish(sim, state, message)
+    return RunResult(state, summary, message, root)
 
 
 def simulation_for(model, params):
@@ -82,18 +105,22 @@ def case_figures(case_name, snap, params, scheme):
 
 
 def make_summary(sim, model, case_name, params, snap, state, message):
-    particles = model.n_own
+    """The summary (collective under MPI: counts and the density range are global)."""
+    halo = model.halo
+    particles = halo.sum(model.n_own)
     steps = sim.step
     wall = sim.wall_seconds
     summary = {
         "case": case_name, "state": state, "message": message, "version": VERSION,
         "steps": steps, "time": sim.time, "particles": particles,
-        "fluid_particles": int(model.fluid.sum()),
+        "fluid_particles": halo.sum(int(model.fluid.sum())),
         "wall_seconds": wall, "jit_seconds": sim.jit_seconds,
         "particle_steps_per_second": particles * steps / wall if wall > 0 else None,
-        "density_range": sim.density_range, "sound_speed": params["sound_speed"],
-        "parameters": params,
+        "density_range": [halo.min(sim.density_range[0]), halo.max(sim.density_range[1])],
+        "sound_speed": params["sound_speed"], "parameters": params, "ranks": halo.size,
     }
+    if hasattr(halo, "describe"):
+        summary["decomposition"] = halo.describe()
     if snap is not None:
         summary["figures"] = case_figures(case_name, snap, params, model.scheme)
     return summary

@@ -92,4 +92,6 @@ def build(case_name, params, halo=None):
     )
     if halo is None:
         halo = PeriodicImages(domain.period_x)
+    elif callable(halo):  # a factory that needs the geometry (solver/decomposition.py: Strips.world)
+        halo = halo(domain, scheme)
     return Model(particles, domain, scheme, halo), case

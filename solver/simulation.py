@@ -24,6 +24,7 @@ class Simulation:
         self.step = 0
         self.dt = 0.0
         self.stop_requested = False
+        self.stop_agreed = False  # the stop request as every rank saw it at the last state check
         self.stopped_by = None
         self.wall_seconds = 0.0
         self.jit_seconds = 0.0
@@ -39,7 +40,7 @@ class Simulation:
         m.evaluate()
         if m.scheme.shifting > 0.0:
             m.shift(0.0)
-        self.check(m, 0, 0.0)
+        self._check(0, 0.0)
         self.jit_seconds = clock.perf_counter() - start
 
     def run(self, on_output, on_progress=None, progress_every=1.0):
@@ -53,7 +54,7 @@ class Simulation:
         eps = 1e-9 * self.t_end
         try:
             while self.time < self.t_end - eps:
-                if self.stop_requested:
+                if self.stop_agreed:
                     self.stopped_by = "interrupted"
                     break
                 if self.max_steps and self.step >= self.max_steps:
@@ -63,7 +64,7 @@ class Simulation:
                 self.dt = self.integrator.step(target - self.time)
                 self.step += 1
                 self.time = target if abs(self.time + self.dt - target) <= eps else self.time + self.dt
-                self.check(self.model, self.step, self.time)
+                self._check(self.step, self.time)
                 if self.time >= target - eps and target < self.t_end - eps:
                     self.wall_seconds = clock.perf_counter() - start
                     self._track_density()
@@ -81,6 +82,18 @@ class Simulation:
         on_output(self.model.snapshot(self.time, self.step))
         if on_progress:
             on_progress(self)
+
+    def _check(self, step, time):
+        """The state check, and the stop request, agreed by every rank (one reduction per step), so
+        that all ranks stop at the same step, with the failing rank's message."""
+        error = None
+        try:
+            self.check(self.model, step, time)
+        except Unstable as exc:
+            error = exc
+        self.stop_agreed, error = self.model.halo.agree(self.stop_requested, error)
+        if error is not None:
+            raise error
 
     def _track_density(self):
         rho = self.model.p.rho[:self.model.n_own][self.model.fluid] / self.model.scheme.rho0

@@ -94,16 +94,24 @@ def stream_function(u_grid, dy):
     return psi
 
 
-def vortex_centre(xs, ys, psi):
-    """Location of the minimum of psi (the clockwise primary vortex), refined by a quadratic fit."""
+def vortex_centre(xs, ys, psi, fit_cells=6):
+    """Location of the minimum of psi (the clockwise primary vortex) and psi there.
+
+    A quadratic surface is fitted by least squares to psi within ``fit_cells`` grid spacings of the
+    grid minimum, and its stationary point is returned: a particle velocity field carries noise of
+    a fraction of a percent, which moves a three-point vertex by more than the fit over ~100 points.
+    """
     j, i = np.unravel_index(np.nanargmin(psi), psi.shape)
-    j = min(max(j, 1), len(ys) - 2)
-    i = min(max(i, 1), len(xs) - 2)
-
-    def vertex(f_m, f_0, f_p, c, step):
-        denom = f_m - 2.0 * f_0 + f_p
-        return c if denom == 0 else c + 0.5 * step * (f_m - f_p) / denom
-
-    x_c = vertex(psi[j, i - 1], psi[j, i], psi[j, i + 1], xs[i], xs[1] - xs[0])
-    y_c = vertex(psi[j - 1, i], psi[j, i], psi[j + 1, i], ys[j], ys[1] - ys[0])
-    return float(x_c), float(y_c), float(psi[j, i])
+    step = xs[1] - xs[0]
+    gx, gy = np.meshgrid(xs, ys)
+    near = ((gx - xs[i]) ** 2 + (gy - ys[j]) ** 2 <= (fit_cells * step) ** 2) & np.isfinite(psi)
+    px, py, f = (gx[near] - xs[i]) / step, (gy[near] - ys[j]) / step, psi[near]
+    design = np.column_stack([np.ones_like(px), px, py, px * px, px * py, py * py])
+    a, b, c, d, e, g = np.linalg.lstsq(design, f, rcond=None)[0]
+    hessian = np.array([[2 * d, e], [e, 2 * g]])
+    if np.linalg.det(hessian) <= 0 or d <= 0:
+        return float(xs[i]), float(ys[j]), float(psi[j, i])  # not a clean minimum: the grid point
+    ox, oy = np.linalg.solve(hessian, [-b, -c])
+    if abs(ox) > fit_cells or abs(oy) > fit_cells:
+        return float(xs[i]), float(ys[j]), float(psi[j, i])
+    return float(xs[i] + ox * step), float(ys[j] + oy * step), float(psi[j, i])
