@@ -1,0 +1,86 @@
+"""The folder of one job: its parameters, its log, its results, and the files its launcher leaves.
+
+Paths are only ever built from ids that matched :data:`JOB_ID`, so no request can point outside
+the data directory.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+
+JOB_ID = re.compile(r"^[0-9a-f]{32}$")  # uuid4().hex
+
+
+class InvalidJobId(ValueError):
+    def __init__(self, job_id: object):
+        super().__init__(f"invalid job id {job_id!r}: expected 32 lowercase hex digits")
+
+
+def check_job_id(job_id: object) -> str:
+    if not isinstance(job_id, str) or not JOB_ID.fullmatch(job_id):
+        raise InvalidJobId(job_id)
+    return job_id
+
+
+class JobFolder:
+    def __init__(self, jobs_root: Path, job_id: str):
+        self.root = Path(jobs_root) / check_job_id(job_id)
+
+    @property
+    def params_toml(self) -> Path:
+        return self.root / "params.toml"
+
+    @property
+    def job_json(self) -> Path:
+        return self.root / "job.json"
+
+    @property
+    def log(self) -> Path:
+        return self.root / "log.txt"
+
+    @property
+    def results(self) -> Path:
+        """The solver's ``--out`` directory."""
+        return self.root / "results"
+
+    @property
+    def progress(self) -> Path:
+        return self.results / "progress.json"
+
+    @property
+    def exit_code_file(self) -> Path:
+        """Written by the launcher's wrapper when the solver ends, so a restarted service can tell."""
+        return self.root / "exit_code"
+
+    def create(self, spec_toml: str, job_json: dict) -> None:
+        self.root.mkdir(parents=True, exist_ok=False)
+        self.results.mkdir()
+        write_atomic(self.params_toml, spec_toml)
+        write_atomic(self.job_json, json.dumps(job_json, indent=2, sort_keys=True) + "\n")
+
+    def recorded_exit_code(self) -> int | None:
+        try:
+            return int(self.exit_code_file.read_text().strip())
+        except (OSError, ValueError):
+            return None
+
+    def log_tail_error(self) -> str | None:
+        """The solver's last ``wcsph: error: ...`` line (its one-line failure message), if any."""
+        try:
+            with open(self.log, "rb") as fh:
+                fh.seek(max(0, os.path.getsize(self.log) - 16384))
+                lines = fh.read().decode("utf-8", "replace").splitlines()
+        except OSError:
+            return None
+        for line in reversed(lines):
+            if "error:" in line:
+                return line.strip()
+        return None
+
+
+def write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)

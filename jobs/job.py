@@ -1,0 +1,74 @@
+"""The job record: what was asked (the spec) and what has happened to it since (state, times, reason)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from enum import Enum
+from typing import Any
+
+from jobs.spec import JobSpec
+
+
+class State(str, Enum):
+    QUEUED = "queued"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    @property
+    def terminal(self) -> bool:
+        return self in (State.SUCCEEDED, State.FAILED, State.CANCELLED)
+
+
+@dataclass(frozen=True)
+class Handle:
+    """How a launcher finds a started job again, also after a service restart.
+
+    Local: the wrapper's pid, its process group and its start time (clock ticks since boot, from
+    /proc/PID/stat), which guards against pid reuse. A batch backend puts its job id in ``external_id``.
+    """
+
+    job_id: str
+    pid: int | None = None
+    pgid: int | None = None
+    start_time: int | None = None
+    external_id: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"job_id": self.job_id, "pid": self.pid, "pgid": self.pgid,
+                "start_time": self.start_time, "external_id": self.external_id}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None) -> "Handle | None":
+        return None if data is None else cls(**data)
+
+
+@dataclass(frozen=True)
+class Job:
+    id: str
+    seq: int                    # submission order
+    spec: JobSpec
+    state: State
+    launcher: str
+    created_at: float           # seconds since the epoch
+    started_at: float | None = None
+    finished_at: float | None = None
+    exit_code: int | None = None
+    reason: str | None = None
+    handle: Handle | None = None
+    cancel_requested: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "id": self.id, "seq": self.seq, **self.spec.to_dict(), "state": self.state.value,
+            "launcher": self.launcher, "created_at": _iso(self.created_at),
+            "started_at": _iso(self.started_at), "finished_at": _iso(self.finished_at),
+            "exit_code": self.exit_code, "reason": self.reason,
+            "cancel_requested": self.cancel_requested,
+            "handle": None if self.handle is None else self.handle.to_dict(),
+        }
+
+
+def _iso(t: float | None) -> str | None:
+    return None if t is None else datetime.fromtimestamp(t, timezone.utc).isoformat()

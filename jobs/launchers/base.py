@@ -1,0 +1,40 @@
+"""What the queue needs from a backend. A new one (Slurm: sbatch/squeue/scancel) implements these four
+methods and nothing else changes: the queue keeps the order, the limits and the store."""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+from jobs.folder import JobFolder
+from jobs.job import Handle, Job
+
+
+@dataclass(frozen=True)
+class Ended:
+    """A run that has ended, with nothing of it left running."""
+
+    exit_code: int | None  # None: unknown (e.g. it ended while the service was down, unrecorded)
+    detail: str | None = None  # the backend's word on how it ended, when the exit code is not enough
+
+
+class Launcher(ABC):
+    name: str
+
+    @abstractmethod
+    def submit(self, job: Job, folder: JobFolder) -> Handle:
+        """Start the run; return how to find it again. Raises when it cannot be started."""
+
+    @abstractmethod
+    def poll(self, handle: Handle, folder: JobFolder) -> Ended | None:
+        """None while any process of the run lives; else how it ended. Called about every tick, so
+        it is also where a backend escalates a cancel that was not obeyed in time."""
+
+    @abstractmethod
+    def cancel(self, handle: Handle) -> None:
+        """Ask the run to stop (returns at once); the run must be gone after the backend's grace
+        period, which ``poll`` enforces."""
+
+    @abstractmethod
+    def reattach(self, handle: Handle) -> bool:
+        """After a service restart: True if the run behind ``handle`` (and not some process that
+        reused its id) still lives, and from now on ``poll`` and ``cancel`` work on it."""

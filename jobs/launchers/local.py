@@ -1,0 +1,144 @@
+"""Runs ``mpiexec -n RANKS wcsph run CASE --out DIR --config params.toml`` on this machine.
+
+The command runs under a small ``sh`` wrapper in a session of its own (so the service's signals and
+terminal never reach it, and it outlives a service crash). The wrapper records the exit code in the
+job folder, so a restarted service can still tell how a run it did not see end has ended.
+
+Cancel: SIGTERM to the wrapper's process group (mpiexec forwards it to the ranks, which stop cleanly
+keeping the last snapshot); after ``grace`` seconds SIGKILL to the group and to every process still
+tagged with the job id. A run counts as ended only when none of its processes is left.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
+
+from jobs.folder import JobFolder
+from jobs.job import Handle, Job
+from jobs.launchers import procfs
+from jobs.launchers.base import Ended, Launcher
+
+# $1: the exit-code file; the rest: the command. Written via a temporary file so a reader never sees
+# half a number.
+WRAPPER = 'f=$1; shift; "$@"; code=$?; echo $code > "$f.tmp" && mv "$f.tmp" "$f"; exit $code'
+
+PRIVATE_ENV = {"WCSPH_API_TOKEN"}
+
+
+def default_mpiexec() -> str:
+    """The ``mpiexec`` next to this Python (the mpich wheel's), else whatever PATH finds."""
+    candidate = Path(sys.executable).parent / "mpiexec"
+    return str(candidate) if candidate.exists() else "mpiexec"
+
+
+def default_solver_command() -> str:
+    candidate = Path(sys.executable).parent / "wcsph"
+    return str(candidate) if candidate.exists() else "wcsph"
+
+
+class LocalLauncher(Launcher):
+    name = "local"
+
+    def __init__(self, mpiexec: Sequence[str], solver: Sequence[str], grace: float = 5.0):
+        self.mpiexec = list(mpiexec)  # empty: run the solver without mpiexec (ranks must be 1)
+        self.solver = list(solver)
+        self.grace = grace
+        self._children: dict[int, subprocess.Popen] = {}  # runs this process started: reap them
+        self._kill_at: dict[int, float] = {}              # cancelled runs: when to stop asking
+
+    def command(self, job: Job, folder: JobFolder) -> list[str]:
+        run = [*self.solver, "run", job.spec.case, "--out", str(folder.results),
+               "--config", str(folder.params_toml)]
+        if self.mpiexec:
+            return [*self.mpiexec, "-n", str(job.spec.ranks), *run]
+        if job.spec.ranks != 1:
+            raise ValueError(f"{job.spec.ranks} ranks need mpiexec, and none is configured")
+        return run
+
+    def submit(self, job: Job, folder: JobFolder) -> Handle:
+        argv = ["/bin/sh", "-c", WRAPPER, "wcsph-job", str(folder.exit_code_file),
+                *self.command(job, folder)]
+        # The run needs no secret of the service's; the tag is how its processes are found again.
+        env = {k: v for k, v in os.environ.items() if k not in PRIVATE_ENV} | {procfs.TAG: job.id}
+        with open(folder.log, "ab") as log:
+            proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                    cwd=folder.root, env=env, start_new_session=True)
+        self._children[proc.pid] = proc
+        return Handle(job_id=job.id, pid=proc.pid, pgid=proc.pid, start_time=procfs.start_time(proc.pid))
+
+    def poll(self, handle: Handle, folder: JobFolder) -> Ended | None:
+        if self._leader_alive(handle):
+            if self._past_grace(handle):
+                self._signal_all(handle, signal.SIGKILL)
+            return None
+        # The wrapper is gone; ranks that outlive it get the grace period, then SIGKILL.
+        stragglers = procfs.job_pids(handle.job_id)
+        if stragglers:
+            self._kill_at.setdefault(handle.pid, time.monotonic() + self.grace)
+            if self._past_grace(handle):
+                _kill(stragglers, signal.SIGKILL)
+            return None
+        return self._ended(handle, folder)
+
+    def cancel(self, handle: Handle) -> None:
+        if handle.pid in self._kill_at:
+            return  # asked already: a second SIGTERM could cut short the solver's clean stop
+        self._kill_at[handle.pid] = time.monotonic() + self.grace
+        self._signal_all(handle, signal.SIGTERM)
+
+    def reattach(self, handle: Handle) -> bool:
+        return self._leader_alive(handle) or bool(procfs.job_pids(handle.job_id))
+
+    # --- internals -----------------------------------------------------------------------------
+
+    def _leader_alive(self, handle: Handle) -> bool:
+        proc = self._children.get(handle.pid)
+        if proc is not None:
+            return proc.poll() is None  # also reaps it
+        return procfs.is_alive(handle.pid, handle.start_time)
+
+    def _past_grace(self, handle: Handle) -> bool:
+        deadline = self._kill_at.get(handle.pid)
+        return deadline is not None and time.monotonic() >= deadline
+
+    def _signal_all(self, handle: Handle, sig: int) -> None:
+        if self._leader_alive(handle):
+            # The group is safe to signal only while its leader (checked above) is our wrapper.
+            try:
+                os.killpg(handle.pgid, sig)
+            except ProcessLookupError:
+                pass
+            if sig == signal.SIGKILL:
+                _kill(procfs.job_pids(handle.job_id), sig)
+        else:
+            _kill(procfs.job_pids(handle.job_id), sig)
+
+    def _ended(self, handle: Handle, folder: JobFolder) -> Ended:
+        self._kill_at.pop(handle.pid, None)
+        proc = self._children.pop(handle.pid, None)
+        code = proc.returncode if proc is not None else folder.recorded_exit_code()
+        if code is not None and code < 0:
+            return Ended(code, f"killed by signal {_signal_name(-code)}")
+        if proc is None and code is None:
+            return Ended(None, "it ended while the service was down and left no exit code")
+        return Ended(code)
+
+
+def _kill(pids: list[int], sig: int) -> None:
+    for pid in pids:
+        try:
+            os.kill(pid, sig)
+        except ProcessLookupError:
+            pass
+
+
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return str(number)

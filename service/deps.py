@@ -1,0 +1,34 @@
+"""The dependencies every route declares, defined once: tests override them on the app
+(``app.dependency_overrides[get_store] = ...``)."""
+from __future__ import annotations
+
+from fastapi import Depends, HTTPException, Request
+
+from jobs.folder import JOB_ID
+from jobs.job import Job
+from jobs.queue import JobQueue
+from jobs.store import JobNotFound, Store
+from service.settings import Settings
+
+
+def get_settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def get_store(request: Request) -> Store:
+    return request.app.state.store
+
+
+def get_queue(request: Request) -> JobQueue:
+    return request.app.state.queue
+
+
+def get_job(job_id: str, store: Store = Depends(get_store)) -> Job:
+    """The job named in the path. The id is checked against a strict pattern before anything else,
+    so a crafted id never reaches the database or the file system."""
+    if not JOB_ID.fullmatch(job_id):
+        raise HTTPException(404, f"no job with id {job_id!r} (ids are 32 lowercase hex digits)")
+    try:
+        return store.get(job_id)
+    except JobNotFound as exc:
+        raise HTTPException(404, str(exc)) from None

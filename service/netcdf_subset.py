@@ -1,0 +1,45 @@
+"""A NetCDF result cut down to some variables and a time range, written to a temporary file.
+
+xarray is imported on first use: it is only needed here, and the service starts faster without it.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+
+class SubsetError(ValueError):
+    """The request asked for something the file does not have."""
+
+
+def subset_netcdf(path: Path, variables: list[str] | None, t0: float | None,
+                  t1: float | None) -> str:
+    """Write ``path[variables]`` for ``t0 <= time <= t1`` to a temporary file and return its path;
+    the caller deletes it."""
+    import xarray as xr
+
+    if t0 is not None and t1 is not None and t0 > t1:
+        raise SubsetError(f"t0 = {t0:g} is after t1 = {t1:g}")
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        if variables is not None:
+            unknown = [v for v in variables if v not in ds.data_vars]
+            if unknown:
+                raise SubsetError(f"unknown variable(s) {', '.join(map(repr, unknown))}; "
+                                  f"{path.name} has {', '.join(sorted(map(str, ds.data_vars)))}")
+            ds = ds[variables]
+        if t0 is not None or t1 is not None:
+            if "time" not in ds.dims:
+                raise SubsetError(f"{path.name} has no time dimension to select t0..t1 from")
+            ds = ds.sel(time=slice(t0, t1))
+            if ds.sizes["time"] == 0:
+                raise SubsetError(f"no snapshot of {path.name} between t0 and t1")
+        subset = ds.load()
+    fd, out = tempfile.mkstemp(prefix="wcsph-", suffix=".nc")
+    os.close(fd)
+    try:
+        subset.to_netcdf(out, engine="h5netcdf")
+    except BaseException:
+        os.unlink(out)
+        raise
+    return out

@@ -1,0 +1,102 @@
+"""A stand-in for ``wcsph run`` that keeps the solver's process contract without any numerics.
+
+    fake_solver.py run CASE --out DIR [--config FILE.toml] [--set KEY=VALUE ...]
+
+It "simulates" ``t_end`` seconds at FAKE_SOLVER_SPEED wall seconds per simulated second (default 1),
+rewriting DIR/progress.json atomically as the real solver does, and exits 0. On SIGTERM it writes
+state "interrupted" and exits 143, unless FAKE_SOLVER_IGNORE_TERM=1 (then only SIGKILL stops it).
+``resolution = 13`` makes it fail with the solver's one-line error and exit code 1. With
+FAKE_SOLVER_JOURNAL set, it appends "start|end PID TIME" lines there, so tests can see how many ran
+at once from the processes' own point of view.
+"""
+import argparse
+import json
+import os
+import signal
+import sys
+import time
+import tomllib
+
+
+def main():
+    args = parse()
+    params = load(args)
+    out = args.out
+    os.makedirs(out, exist_ok=True)
+    journal("start")
+    if params.get("resolution") == 13:
+        print("wcsph: error: fake failure requested (resolution = 13)", file=sys.stderr)
+        journal("end")
+        return 1
+    stop = install_signals()
+    t_end = float(params.get("t_end", 1.0))
+    speed = float(os.environ.get("FAKE_SOLVER_SPEED", "1"))
+    start, step = time.monotonic(), 0
+    while True:
+        wall = time.monotonic() - start
+        sim = min(t_end, wall / speed) if speed > 0 else t_end
+        step += 1
+        if stop:
+            write_progress(out, step, sim, t_end, wall, "interrupted")
+            journal("end")
+            return 143
+        if sim >= t_end:
+            write_progress(out, step, t_end, t_end, wall, "succeeded")
+            print(f"fake solver: done at t = {t_end:g} s after {step} steps", flush=True)
+            journal("end")
+            return 0
+        write_progress(out, step, sim, t_end, wall, "running")
+        time.sleep(min(0.05, max(0.0, t_end * speed - wall)))
+
+
+def parse():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("command", choices=["run"])
+    parser.add_argument("case")
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--config")
+    parser.add_argument("--set", action="append", default=[])
+    return parser.parse_args()
+
+
+def load(args):
+    params = {}
+    if args.config:
+        with open(args.config, "rb") as fh:
+            params.update(tomllib.load(fh))
+    for item in args.set:
+        key, _, value = item.partition("=")
+        params[key] = json.loads(value) if value[:1].isdigit() else value
+    return params
+
+
+def install_signals():
+    stop = []
+    if os.environ.get("FAKE_SOLVER_IGNORE_TERM") == "1":
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    else:
+        signal.signal(signal.SIGTERM, lambda *_: stop.append(True))
+    return stop
+
+
+def write_progress(out, step, sim, t_end, wall, state):
+    fraction = sim / t_end if t_end else 1.0
+    eta = wall * (1 - fraction) / fraction if 0 < fraction < 1 else None
+    data = {"step": step, "time": sim, "t_end": t_end, "dt": 1e-3, "wall_seconds": wall,
+            "eta_seconds": eta, "state": state, "message": None}
+    tmp = os.path.join(out, "progress.json.tmp")
+    with open(tmp, "w") as fh:
+        json.dump(data, fh)
+    os.replace(tmp, os.path.join(out, "progress.json"))
+
+
+def journal(event):
+    path = os.environ.get("FAKE_SOLVER_JOURNAL")
+    if path:
+        fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        os.write(fd, f"{event} {os.getpid()} {time.time():.6f}\n".encode())
+        os.close(fd)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,33 @@
+"""GET /cases describes every case's parameters straight from the solver's table."""
+import pytest
+
+from solver.cases import CASE_NAMES, get_case
+
+pytestmark = pytest.mark.timeout(60)
+
+
+def test_every_case_is_listed_with_its_parameters_and_their_type_unit_default_range_and_doc(client):
+    cases = {c["name"]: c for c in client.get("/cases").json()["cases"]}
+    assert set(cases) == set(CASE_NAMES)
+    for name, case in cases.items():
+        params = {p["name"]: p for p in case["parameters"]}
+        for key in ("type", "unit", "default", "allowed", "doc", "low", "high", "choices"):
+            assert all(key in p for p in params.values()), key
+        for key, default in get_case(name).DEFAULTS.items():
+            assert params[key]["default"] == default  # the case's own defaults, not the table's
+    assert "body_force" in {p["name"] for p in cases["poiseuille"]["parameters"]}
+    assert "body_force" not in {p["name"] for p in cases["cavity"]["parameters"]}
+    resolution = next(p for p in cases["cavity"]["parameters"] if p["name"] == "resolution")
+    assert resolution["type"] == "int" and resolution["low"] == 4
+
+
+def test_one_case_can_be_asked_for_and_an_unknown_one_is_a_404(client):
+    assert client.get("/cases/cavity").json()["name"] == "cavity"
+    response = client.get("/cases/sloshing")
+    assert response.status_code == 404 and "poiseuille" in response.json()["detail"]
+
+
+def test_the_openapi_docs_are_served(client):
+    assert client.get("/docs").status_code == 200
+    paths = client.get("/openapi.json").json()["paths"]
+    assert {"/jobs", "/jobs/{job_id}", "/jobs/{job_id}/events", "/cases", "/health"} <= set(paths)
