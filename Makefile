@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/wcsph run cavity --out $(OUT)
+	$(BIN)/mpiexec -n 2 $(BIN)/wcsph run cavity --out $(OUT)
 
 test: $(STAMP)
 	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python -m pytest -p no:cacheprovider
@@ -26,6 +26,7 @@ test-quick: $(STAMP)
 
 bench: $(STAMP)
 	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/wcsph bench
+	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python -m solver.decomposition 300 50
 
 serve: $(STAMP)
 	$(BIN)/wcsph serve

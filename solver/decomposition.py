@@ -116,6 +116,7 @@ class Strips:
         self.cuts = None                      # interior borders as bin indices, (size - 1,)
         self.counts = np.zeros(self.size, dtype=np.int64)
         self.n_total = 0
+        self.rebuilds = 0
         self.rebalances = 0
         self.migrated = 0
         self.seconds = {"refresh": 0.0, "select": 0.0, "migrate": 0.0, "reduce": 0.0}
@@ -186,10 +187,11 @@ class Strips:
             else:
                 self.cuts = self._balanced(hist)
             self.n_total = len(own)
-            self.counts = self._loads(hist, self.cuts)
+            self.counts = self.initial_counts = self._loads(hist, self.cuts)
             own = own.take(np.flatnonzero(self._owner(bins) == self.rank))
             self.seconds["migrate"] += clock.perf_counter() - t0
             return own
+        self.rebuilds += 1
         hist = np.bincount(bins, minlength=self.nbins).astype(np.int64)
         self.comm.Allreduce(self.MPI.IN_PLACE, hist, op=self.MPI.SUM)
         loads = self._loads(hist, self.cuts)
@@ -351,8 +353,10 @@ class Strips:
     def describe(self):
         """The decomposition for summary.json."""
         return {"ranks": self.size, "borders": self.borders(), "counts": [int(c) for c in self.counts],
+                "initial_counts": [int(c) for c in self.initial_counts],
                 "imbalance": self.imbalance(self.counts), "threshold": THRESHOLD,
-                "rebalances": self.rebalances, "max_ranks": self.max_ranks}
+                "rebuilds": self.rebuilds, "rebalances": self.rebalances,
+                "migrated": self.comm.allreduce(self.migrated), "max_ranks": self.max_ranks}
 
 
 def _offsets(counts, total=False):
@@ -377,7 +381,8 @@ def guarded(fn, *args, **kwargs):
 
         MPI = mpi()
         rank = MPI.COMM_WORLD.Get_rank()
-        code = 130 if isinstance(exc, KeyboardInterrupt) else 2 if isinstance(exc, (OSError, ValueError)) else 1
+        expected = isinstance(exc, (OSError, ValueError))  # as the CLI's exit 2
+        code = 130 if isinstance(exc, KeyboardInterrupt) else 2 if expected else 1
         if not isinstance(exc, (KeyboardInterrupt, OSError, ValueError)):
             traceback.print_exc(file=sys.stderr)
         print(f"wcsph: error: rank {rank}: {exc}", file=sys.stderr, flush=True)
@@ -431,12 +436,18 @@ def _bench_worker(resolution, steps):
     after = getattr(halo, "seconds", {})
     spent = {k: after[k] - before.get(k, 0.0) for k in after}
     loop = sim.wall_seconds
+    rebuilds = getattr(halo, "rebuilds", None)  # during the loop
+    t0 = clock.perf_counter()
+    model.rebuild()  # one forced rebuild (wrap, migrate, select, relist): its cost
+    rebuild = clock.perf_counter() - t0
     if size > 1:
-        loop = halo.max(loop)
+        loop, rebuild = halo.max(loop), halo.max(rebuild)
         spent = {k: halo.max(v) for k, v in spent.items()}
     if rank == 0:
         print(json.dumps({"ranks": size, "particles": halo.sum(model.n_own) if size > 1 else model.n_own,
-                          "steps": sim.step, "loop_seconds": loop, "seconds": spent}), flush=True)
+                          "steps": sim.step, "loop_seconds": loop, "seconds": spent,
+                          "rebuilds": rebuilds, "rebuild_seconds": rebuild}),
+              flush=True)
     elif size > 1:
         halo.sum(model.n_own)
 
@@ -463,10 +474,13 @@ def mpi_bench(resolution=300, steps=50, ranks=(1, 2)):
         s = r["seconds"]
         comm = s.get("refresh", 0.0) + s.get("select", 0.0) + s.get("migrate", 0.0)
         share = comm / r["loop_seconds"] if r["loop_seconds"] > 0 else 0.0
-        print(f"  {n} rank(s): loop {r['loop_seconds']:.2f} s, {r['loop_seconds'] / r['steps'] * 1e3:.1f} ms/step, "
+        per_step = r["loop_seconds"] / max(r["steps"], 1) * 1e3
+        print(f"  {n} rank(s): loop {r['loop_seconds']:.2f} s, {per_step:.1f} ms/step, "
               f"speed-up {base / r['loop_seconds']:.2f}x; halo refresh {s.get('refresh', 0.0):.3f} s, "
               f"select {s.get('select', 0.0):.3f} s, migration {s.get('migrate', 0.0):.3f} s, "
-              f"reductions {s.get('reduce', 0.0):.3f} s: halo+migration {share:.1%} of the loop")
+              f"reductions {s.get('reduce', 0.0):.3f} s: halo+migration {share:.1%} of the loop"
+              + (f" ({r['rebuilds']} rebuilds)" if r.get("rebuilds") is not None else "")
+              + f"; one rebuild {r['rebuild_seconds'] * 1e3:.0f} ms")
     return results
 
 

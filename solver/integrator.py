@@ -50,7 +50,9 @@ class Midpoint:
         n = m.n_own
         p = m.p
         max_mu, max_acc = m.evaluate()
-        h_min = float(p.h[:n].min()) if n else m.scheme.h0
+        h_min = float(p.h[:n].min()) if n else np.inf
+        if m.scheme.variable_h:  # otherwise h = h0 on every rank; the other limits reduce exactly
+            h_min = m.halo.min(h_min)
         dt = m.halo.min(min(m.scheme.time_step(max_mu, max_acc, h_min), dt_max))
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)

@@ -85,7 +85,7 @@ class Model:
         dv = np.empty((n, p.dim))
         shifting.shift(p.x, p.v, self.v_visc, p.rho, p.m, p.h, p.kind, self.nbr_start, self.nbr, n,
                        sch.kernel, sch.norm, sch.dim, sch.support, sch.shifting, dt,
-                       MAX_SHIFT * sch.dx, dr, dv)
+                       MAX_SHIFT * sch.dx, sch.dx ** sch.dim, sch.repulsive, dr, dv)
         p.x[:n] += dr
         p.v[:n] += dv
 

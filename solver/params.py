@@ -155,7 +155,7 @@ TABLE: tuple[Param, ...] = (
     Param("wall_pressure", str, "continuity", "",
           "wall density: continuity (dynamic boundary) or extrapolated from the fluid (Adami 2012)",
           choices=("continuity", "extrapolated")),
-    Param("shifting", float, 1000.0, "1",
+    Param("shifting", float, 0.0, "1",
           "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C); 0: off", 0.0, 1e5),
     Param("variable_h", bool, False, "", "per-particle h = h0 (rho0/rho)^(1/d) (paper eq. 6)"),
     Param("integrator", str, "midpoint", "",

@@ -29,6 +29,7 @@ class Scheme:
     h_max: float        # largest h any particle may take (sets the cell size)
     skin: float
     nu: float
+    viscous_norm: float  # lattice normalisation of Morris' Laplacian (setup.laplacian_norm)
     rho0: float
     c0: float
     alpha: float
@@ -65,7 +66,8 @@ class Scheme:
         self._wall_state(model)
         return rates.forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.nbr_start, model.nbr, n,
-            self.kernel, self.norm, self.dim, self.support, self.nu, self.rho0, self.c0, self.alpha,
+            self.kernel, self.norm, self.dim, self.support, self.nu * self.viscous_norm, self.rho0,
+            self.c0, self.alpha,
             self.laminar, self.artificial, self.repulsive, self.repulsive_d, self.repulsive_r0,
             self.body_force[0], self.body_force[1], model.acc, model.drho)
 

@@ -49,6 +49,32 @@ def lattice_mass(kernel, h, dx, rho0, dim=2):
     return rho0 / (s / h**dim * f.sum())
 
 
+def laplacian_norm(kernel, h, dx, dim=2):
+    """kappa such that kappa x Morris' viscous sum is exact for quadratics on the initial lattice.
+
+    On a lattice of spacing dx, sum_b V 2 (r_ab . grad W_ab)/(r^2 + eta^2) (u_a - u_b) for u = y^2
+    is not 2 but 2/kappa, off by a factor that depends on the kernel and h/dx and not on the
+    resolution (kappa = 1.020 for Wendland C2 at h = 1.414 dx, 1.0002 for the cubic spline at 1.3 dx), so without it
+    the Poiseuille error does not converge. Same idea as ``lattice_mass`` for summation density.
+    """
+    s = norm(kernel, dim)
+    k = int(math.ceil(SUPPORT * h / dx)) + 1
+    offsets = np.arange(-k, k + 1) * dx
+    gx, gy = np.meshgrid(offsets, offsets)
+    r = np.hypot(gx, gy).ravel()
+    y2 = (gy * gy).ravel()
+    inside = (r > 0) & (r < SUPPORT * h)
+    q = r[inside] / h
+    if kernel == KERNEL_IDS["cubic_spline"]:
+        dw = np.where(q < 1, -3 * q + 2.25 * q**2, -0.75 * (2 - q) ** 2)
+    else:
+        dw = -5 * q * (1 - 0.5 * q) ** 3
+    dw *= s / h ** (dim + 1)
+    f = r[inside] * dw / (r[inside] ** 2 + 0.01 * h * h)
+    laplacian = -np.sum(dx**dim * 2.0 * f * y2[inside])
+    return 2.0 / laplacian
+
+
 def resolve_auto(case_name, params):
     """Fill in 'auto' values; returns a new dict (what every output file records)."""
     case = get_case(case_name)
@@ -80,7 +106,8 @@ def build(case_name, params, halo=None):
     particles, domain = case.layout(params, dx, wall_layers(h_max, dx), mass, h0, repulsive)
     scheme = Scheme(
         kernel=kernel, norm=norm(kernel, dim), dim=dim, dx=dx, h0=h0, h_max=h_max, skin=SKIN * h0,
-        nu=params["nu"], rho0=params["rho0"], c0=c0, alpha=params["alpha"],
+        nu=params["nu"], viscous_norm=laplacian_norm(kernel, h0, dx), rho0=params["rho0"], c0=c0,
+        alpha=params["alpha"],
         laminar=params["viscosity"] in ("laminar", "both"),
         artificial=params["viscosity"] in ("artificial", "both"),
         summation=summation, variable_h=params["variable_h"],

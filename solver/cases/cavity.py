@@ -12,7 +12,11 @@ from solver.domain import Domain
 from solver.particles import FLUID, WALL, Particles, grid_points
 
 NAME = "cavity"
-DEFAULTS = {"t_end": 2.0, "output_interval": 0.1, "resolution": 40}
+# Particle shifting is on here: near the lid particles travel about one cavity length per viscous
+# time and lose their lattice order; without shifting the vortex centre drifts to (0.43, 0.78) by
+# t = 0.6 s (40 x 40). Measured at t = 2 s: A = 50 (0.493, 0.785), 200 (0.478, 0.774), 1000 within
+# 0.01 of (0.50, 0.765) at every output time.
+DEFAULTS = {"t_end": 2.0, "output_interval": 0.1, "resolution": 40, "shifting": 1000.0}
 
 VORTEX_CENTRE_RE1 = {
     "Schreiber & Keller (1983)": (0.50, 0.76667),

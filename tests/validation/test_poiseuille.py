@@ -30,15 +30,7 @@ def test_coarse_resolution_within_one_and_a_half_percent(run):
     assert error_at(r.profiles(), 1.0) <= 0.015
 
 
-LAPLACIAN_BIAS = (
-    "known accuracy gap: on a lattice the Morris Laplacian is off by a resolution-independent "
-    "factor (cubic h=1.3dx: +1.05 %, Wendland h=1.414dx: -0.78 %, h=1.3dx: -2.6 %) and the "
-    "extrapolated walls add about -1.3 % at 40 across; they cancel for the cubic spline at 40 only")
-
-
-@pytest.mark.parametrize("variant", [pytest.param({"kernel": "wendland_c2", "h_over_dx": 1.414},
-                                                  marks=pytest.mark.xfail(strict=True,
-                                                                          reason=LAPLACIAN_BIAS)),
+@pytest.mark.parametrize("variant", [{"kernel": "wendland_c2", "h_over_dx": 1.414},
                                      {"density": "summation"}, {"variable_h": True}],
                          ids=["wendland", "summation", "variable_h"])
 def test_variants_within_one_percent(run, variant):
@@ -49,13 +41,7 @@ def test_variants_within_one_percent(run, variant):
     assert errors.max() <= 0.01
 
 
-REPULSIVE_BROKEN = pytest.mark.xfail(strict=True, reason=(
-    "known bug: with boundary=repulsive a near-wall particle is pulled to the wall row and its "
-    "density leaves the 0.8-1.2 band at step ~49; open on the solver issue"))
-
-
-@pytest.mark.parametrize("variant", [pytest.param({"boundary": "repulsive"}, marks=REPULSIVE_BROKEN),
-                                     {"wall_velocity": "prescribed"}],
+@pytest.mark.parametrize("variant", [{"boundary": "repulsive"}, {"wall_velocity": "prescribed"}],
                          ids=["repulsive", "prescribed"])
 def test_other_walls_keep_the_fluid_inside(run, variant):
     """Every fluid particle stays inside (the run's state check would fail it); errors reported."""
@@ -64,7 +50,6 @@ def test_other_walls_keep_the_fluid_inside(run, variant):
     print(f"{variant}: error at t = 1 s {error_at(r.profiles(), 1.0):.3%} of v0")
 
 
-@pytest.mark.xfail(strict=True, reason="measured 0.58 %, 0.20 %, 1.24 % at 20, 40, 80: " + LAPLACIAN_BIAS)
 def test_error_falls_with_resolution(run):
     errors = []
     for n in (20, 40, 80):
