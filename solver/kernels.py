@@ -58,3 +58,18 @@ def dwdr(kernel, r, h, s, dim):
         return s / hd1 * (-0.75 * t * t)
     t = 1.0 - 0.5 * q
     return s / hd1 * (-5.0 * q) * t * t * t
+
+
+@njit(cache=True, inline="always")
+def dwdr_over_r(kernel, q):
+    """(1/r) dW/dr in units of s/h^(d+2), as a function of q = r/h < 2 (no division for q < 1).
+
+    Multiplying by s/h^(d+2) gives (1/r) dW/dr, so grad_a W_ab = r_ab * that.
+    """
+    if kernel == CUBIC_SPLINE:
+        if q < 1.0:
+            return -3.0 + 2.25 * q
+        t = 2.0 - q
+        return -0.75 * t * t / q
+    t = 1.0 - 0.5 * q
+    return -5.0 * t * t * t

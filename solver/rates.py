@@ -9,13 +9,13 @@ the largest |mu_ab| for the acoustic time-step limit. See solver/scheme.py for t
 
 Pairs beyond the support 2 h_ab, with h_ab = (h_a + h_b)/2, are skipped (they would add exactly 0).
 """
+import numpy as np
 from numba import njit
 
-from solver.kernels import dwdr, w
+from solver.kernels import dwdr_over_r, w
 from solver.physics.continuity import pair_rate
 from solver.physics.eos import sound_speed
-from solver.physics.momentum import pressure_factor
-from solver.physics.viscosity import monaghan_pi, morris_factor, mu_ab
+from solver.physics.viscosity import monaghan_pi, morris_factor_inv
 from solver.physics.walls import repulsive_factor
 
 
@@ -47,25 +47,34 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
     """Accelerations and density rates of the owned rows.
 
     Returns (max |mu_ab| over fluid pairs, max |a| over fluid particles) for the step-size limits.
+    Per pair: one square root and two divisions (1/(r^2 + eta^2) and 1/(rho_a + rho_b)); P/rho^2 is
+    computed once per particle.
     """
+    n_all = x.shape[0]
+    p_rho2 = np.empty(n_all)
+    for j in range(n_all):
+        p_rho2[j] = p[j] / (rho[j] * rho[j])
     max_mu = 0.0
     max_acc2 = 0.0
     for i in range(n_own):
-        ax = 0.0
-        ay = 0.0
-        dr = 0.0
         fluid_i = kind[i] == 0
         if not fluid_i and repulsive:
             out_acc[i, 0] = 0.0
             out_acc[i, 1] = 0.0
             out_drho[i] = 0.0
             continue
+        ax = 0.0
+        ay = 0.0
+        dr = 0.0
         xi = x[i, 0]
         yi = x[i, 1]
         vxi = v[i, 0]
         vyi = v[i, 1]
+        wxi = v_visc[i, 0]
+        wyi = v_visc[i, 1]
         rhoi = rho[i]
-        pi_ = p[i]
+        pri = p_rho2[i]
+        hi = h[i]
         ci = sound_speed(rhoi, rho0, c0)
         for k in range(nbr_start[i], nbr_start[i + 1]):
             j = nbr[k]
@@ -75,17 +84,19 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
             dx = xi - x[j, 0]
             dy = yi - x[j, 1]
             r2 = dx * dx + dy * dy
-            hij = 0.5 * (h[i] + h[j])
+            hij = 0.5 * (hi + h[j])
             rs = support * hij
             if r2 >= rs * rs or r2 == 0.0:
                 continue
-            r = r2 ** 0.5
-            f = dwdr(kernel, r, hij, s, dim) / r
+            inv_h = 1.0 / hij
+            q = r2 ** 0.5 * inv_h
+            hd2 = inv_h * inv_h * inv_h * inv_h  # s/h^(d+2) for d = 2
+            f = s * hd2 * dwdr_over_r(kernel, q)  # (1/r) dW/dr
             gx = f * dx
             gy = f * dy
             vx = vxi - v[j, 0]
             vy = vyi - v[j, 1]
-            eta2 = 0.01 * hij * hij
+            inv_r2 = 1.0 / (r2 + 0.01 * hij * hij)
             if repulsive and not fluid_j:
                 # a repulsive wall: no density or pressure coupling, only the wall force and viscosity
                 fr = repulsive_factor(rep_d, rep_r0, r2)
@@ -96,19 +107,19 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
                 if not fluid_i:
                     continue
                 vdotr = vx * dx + vy * dy
-                mu = mu_ab(hij, vdotr, r2, eta2)
+                mu = hij * vdotr * inv_r2
                 if abs(mu) > max_mu:
                     max_mu = abs(mu)
-                bracket = pressure_factor(pi_, rhoi, p[j], rho[j])
+                bracket = pri + p_rho2[j]
                 if artificial:
                     cj = sound_speed(rho[j], rho0, c0)
                     bracket += monaghan_pi(alpha, ci, cj, rhoi, rho[j], mu, vdotr)
                 ax -= m[j] * bracket * gx
                 ay -= m[j] * bracket * gy
             if laminar and fluid_i:
-                fv = morris_factor(m[j], nu, rhoi, rho[j], f * r2, r2, eta2)
-                ax += fv * (v_visc[i, 0] - v_visc[j, 0])
-                ay += fv * (v_visc[i, 1] - v_visc[j, 1])
+                fv = morris_factor_inv(m[j], nu, rhoi, rho[j], f * r2, inv_r2)
+                ax += fv * (wxi - v_visc[j, 0])
+                ay += fv * (wyi - v_visc[j, 1])
         if fluid_i:
             ax += fx
             ay += fy

@@ -3,7 +3,7 @@
     (d v_a/dt)_p = - sum_b m_b (P_a/rho_a^2 + P_b/rho_b^2) grad_a W_ab
 
 The symmetric form conserves linear momentum pair by pair. Artificial viscosity Pi_ab (viscosity.py)
-enters the same bracket.
+enters the same bracket. The pair loop (rates.py) computes P/rho^2 once per particle and adds the two.
 """
 from numba import njit
 

@@ -21,7 +21,7 @@ the walls' viscous-term velocities, so shifting does not carry momentum across s
 """
 from numba import njit
 
-from solver.kernels import dwdr, w
+from solver.kernels import dwdr_over_r, w
 
 FULL_SUPPORT = 0.95  # smallest sum_b V0 W_ab (1 on a full lattice) at which a particle is shifted
 
@@ -60,7 +60,8 @@ def shift(x, v, v_visc, rho, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, 
             conc += vol0 * w(kernel, r, hij, s, dim)
             if r2 == 0.0:
                 continue
-            g = dwdr(kernel, r, hij, s, dim) / r
+            inv_h = 1.0 / hij
+            g = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r * inv_h)  # (1/r) dW/dr
             gx += vol0 * g * dx
             gy += vol0 * g * dy
             f = m[j] / rho[j] * g

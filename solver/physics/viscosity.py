@@ -19,6 +19,12 @@ def morris_factor(m_b, nu, rho_a, rho_b, r_dot_grad, r2, eta2):
 
 
 @njit(cache=True, inline="always")
+def morris_factor_inv(m_b, nu, rho_a, rho_b, r_dot_grad, inv_r2_eta2):
+    """``morris_factor`` with 1/(r^2 + eta^2) given (shared with mu_ab in the pair loop)."""
+    return m_b * 4.0 * nu * r_dot_grad * inv_r2_eta2 / (rho_a + rho_b)
+
+
+@njit(cache=True, inline="always")
 def mu_ab(h, v_dot_r, r2, eta2):
     """Monaghan's mu_ab = h v_ab . r_ab / (r^2 + eta^2); its largest |value| also bounds dt."""
     return h * v_dot_r / (r2 + eta2)

@@ -37,13 +37,7 @@ def test_paper_set_up_finds_the_vortex_centre(run):
     assert change < 0.025  # measured 1.7 % (40 x 40, shifting A = 1000): particle noise, not a trend
 
 
-REPULSIVE_BROKEN = pytest.mark.xfail(strict=True, reason=(
-    "known bug: with boundary=repulsive the near-wall density leaves the 0.8-1.2 band within ~10 steps "
-    "(cavity: step 7 at the top-left corner); open on the solver issue"))
-
-
-@pytest.mark.parametrize("variant", [pytest.param({"boundary": "repulsive"}, marks=REPULSIVE_BROKEN),
-                                     {"wall_velocity": "prescribed"}],
+@pytest.mark.parametrize("variant", [{"boundary": "repulsive"}, {"wall_velocity": "prescribed"}],
                          ids=["repulsive", "prescribed"])
 def test_other_walls_keep_the_fluid_inside(run, variant):
     r = run("cavity", t_end=1.0, **variant)
