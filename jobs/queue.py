@@ -179,6 +179,8 @@ def outcome(job: Job, ended: Ended, solver_error: str | None) -> tuple[State, st
     """The terminal state and its human-readable reason."""
     if job.cancel_requested:
         return State.CANCELLED, "cancelled by request"
+    if ended.state is not None:
+        return ended.state, ended.reason or ended.state.value
     if ended.exit_code == 0:
         return State.SUCCEEDED, "the solver finished"
     what = ended.detail or (f"exit code {ended.exit_code}" if ended.exit_code is not None

@@ -16,6 +16,7 @@ from fastapi.responses import JSONResponse
 from jobs.folder import InvalidJobId
 from jobs.launchers.base import Launcher
 from jobs.launchers.local import LocalLauncher
+from jobs.launchers.slurm import SlurmLauncher
 from jobs.queue import JobQueue
 from jobs.store import JobNotFound, Store
 from service.auth import require_token
@@ -30,8 +31,12 @@ needs `Authorization: Bearer TOKEN`."""
 
 
 def make_launcher(settings: Settings) -> Launcher:
+    local = LocalLauncher(settings.mpiexec_argv(), settings.solver_argv(), settings.cancel_grace)
     if settings.launcher == "local":
-        return LocalLauncher(settings.mpiexec_argv(), settings.solver_argv(), settings.cancel_grace)
+        return local
+    if settings.launcher == "slurm":  # the same command line, as a batch job
+        return SlurmLauncher(local.command, settings.slurm_partition, settings.slurm_time_limit,
+                             settings.slurm_options_argv(), settings.slurm_poll_interval)
     raise ValueError(f"unknown launcher {settings.launcher!r}")
 
 

@@ -1,1 +1,1 @@
-"""Backends that start, watch and stop solver runs: ``local`` (mpiexec here); Slurm later."""
+"""Backends that start, watch and stop solver runs: ``local`` (mpiexec here), ``slurm`` (sbatch)."""

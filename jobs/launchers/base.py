@@ -1,12 +1,13 @@
-"""What the queue needs from a backend. A new one (Slurm: sbatch/squeue/scancel) implements these four
-methods and nothing else changes: the queue keeps the order, the limits and the store."""
+"""What the queue needs from a backend (``local``: mpiexec here; ``slurm``: sbatch/scontrol/scancel).
+Each implements these four methods and nothing else changes: the queue keeps the order, the limits
+and the store."""
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 from jobs.folder import JobFolder
-from jobs.job import Handle, Job
+from jobs.job import Handle, Job, State
 
 
 @dataclass(frozen=True)
@@ -15,6 +16,10 @@ class Ended:
 
     exit_code: int | None  # None: unknown (e.g. it ended while the service was down, unrecorded)
     detail: str | None = None  # the backend's word on how it ended, when the exit code is not enough
+    # A scheduler's verdict (e.g. Slurm's TIMEOUT), taken as the job's end state and reason as they
+    # are, over the exit code: the solver did not fail, it was stopped.
+    state: State | None = None
+    reason: str | None = None
 
 
 class Launcher(ABC):

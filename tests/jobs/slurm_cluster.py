@@ -13,6 +13,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import tempfile
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -27,9 +28,10 @@ DAEMONS = ("munged", "mungekey", "slurmctld", "slurmd", "sbatch", "squeue", "sin
 # job waiting out its time limit must not hold back the others on a 2-core machine. KillWait=2:
 # a cancelled or timed-out job is SIGKILLed 2 s after SIGTERM. MinJobAge=300 keeps finished jobs
 # in the controller for the whole run; accounting (sacct --completion) is tested directly.
+# 127.0.0.1: a fresh CI machine need not resolve its own host name.
 CONF = """\
 ClusterName=wcsphtest
-SlurmctldHost={host}
+SlurmctldHost={host}(127.0.0.1)
 SlurmctldPort={ctld_port}
 SlurmdPort={d_port}
 SlurmUser=root
@@ -56,7 +58,7 @@ JobCompLoc={base}/log/jobcomp.txt
 MinJobAge=300
 KillWait=2
 OverTimeLimit=0
-NodeName={host} CPUs={cpus} State=UNKNOWN
+NodeName={host} NodeAddr=127.0.0.1 CPUs={cpus} State=UNKNOWN
 PartitionName=debug Nodes={host} Default=YES MaxTime=INFINITE State=UP
 """
 
@@ -178,12 +180,18 @@ class SlurmCluster:
 
 
 @contextmanager
-def running_cluster(base: Path):
-    """The started cluster, with SLURM_CONF set for this process (and what it starts); skips the
-    test (or fails it, under WCSPH_TEST_REQUIRE_SLURM=1) when Slurm cannot start here."""
+def running_cluster():
+    """A started cluster in a fresh scratch folder, with SLURM_CONF set for this process (and what
+    it starts); removed afterwards. Skips the test (fails it, under WCSPH_TEST_REQUIRE_SLURM=1)
+    when Slurm cannot start here."""
+    # Not under pytest's tmp_path: munged refuses a socket below a folder closed to others, and
+    # pytest's /tmp/pytest-of-USER is.
+    base = Path(tempfile.mkdtemp(prefix="wcsph-slurm-"))
+    base.chmod(0o755)
     try:
         cluster = SlurmCluster(base).start()
     except SlurmUnavailable as exc:
+        shutil.rmtree(base, ignore_errors=True)
         if os.environ.get(REQUIRE) == "1":
             pytest.fail(f"{REQUIRE}=1, but a test Slurm cannot start: {exc}")
         pytest.skip(f"no test Slurm: {exc}")
@@ -197,6 +205,7 @@ def running_cluster(base: Path):
             os.environ.pop("SLURM_CONF", None)
         else:
             os.environ["SLURM_CONF"] = old
+        shutil.rmtree(base, ignore_errors=True)
 
 
 def _check_can_run() -> None:
