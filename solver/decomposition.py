@@ -383,9 +383,13 @@ def guarded(fn, *args, **kwargs):
         rank = MPI.COMM_WORLD.Get_rank()
         expected = isinstance(exc, (OSError, ValueError))  # as the CLI's exit 2
         code = 130 if isinstance(exc, KeyboardInterrupt) else 2 if expected else 1
+        # The message first, then the details, then a moment for mpiexec to forward them: Abort
+        # kills the launcher's proxies, and with them whatever output is still in their pipes.
+        print(f"wcsph: error: rank {rank}: {exc}", file=sys.stderr, flush=True)
         if not isinstance(exc, (KeyboardInterrupt, OSError, ValueError)):
             traceback.print_exc(file=sys.stderr)
-        print(f"wcsph: error: rank {rank}: {exc}", file=sys.stderr, flush=True)
+        sys.stderr.flush()
+        clock.sleep(0.5)
         MPI.COMM_WORLD.Abort(code)
         raise
 

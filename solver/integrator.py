@@ -4,7 +4,8 @@ DualSPHysics, Crespo et al. 2015), second order, two evaluations of the rates pe
     predictor:  x* = x + dt/2 v,   v* = v + dt/2 a(x, v, rho),   rho* = rho + dt/2 D(x, v, rho)
     corrector:  v' = v + dt a*,    x' = x + dt (v + v')/2,
                 rho' = rho (2 - eps)/(2 + eps),  eps = -(D*/rho*) dt
-with a*, D* the rates at the predicted state. Only fluid particles move; wall particles keep their
+with a*, D* the rates at the predicted state. Particle shifting (if on) uses sums gathered in the
+second evaluation and is applied after the corrector. Only fluid particles move; wall particles keep their
 positions and evolve density only. The step size comes from the rates at the start of the step
 (Scheme.time_step), reduced over all ranks, and is clipped so output times are hit exactly.
 """
@@ -57,8 +58,9 @@ class Midpoint:
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0)
-        m.evaluate()
+        shifting = m.scheme.shifting > 0.0
+        m.evaluate(shift_sums=shifting)
         correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0)
-        if m.scheme.shifting > 0.0:
-            m.shift(dt)
+        if shifting:
+            m.apply_shift(dt)
         return dt

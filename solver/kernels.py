@@ -73,3 +73,18 @@ def dwdr_over_r(kernel, q):
         return -0.75 * t * t / q
     t = 1.0 - 0.5 * q
     return -5.0 * t * t * t
+
+
+@njit(cache=True, inline="always")
+def w_q(kernel, q):
+    """W in units of s/h^d as a function of q = r/h (no division), zero for q >= 2."""
+    if q >= 2.0:
+        return 0.0
+    if kernel == CUBIC_SPLINE:
+        if q < 1.0:
+            return 1.0 - 1.5 * q * q + 0.75 * q * q * q
+        t = 2.0 - q
+        return 0.25 * t * t * t
+    t = 1.0 - 0.5 * q
+    t2 = t * t
+    return t2 * t2 * (2.0 * q + 1.0)

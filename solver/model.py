@@ -34,6 +34,8 @@ class Model:
         """Wrap periodic positions, migrate to the owners, store owned rows in cell order, refresh
         the halo, relist."""
         own = self.owned()
+        self.p = None  # let the old rows go before the new ones are built (peak memory)
+        self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
         if self.domain.periodic:
             L = self.domain.period_x
             xs = own.x[:, 0]
@@ -46,10 +48,14 @@ class Model:
         self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
         self.v_visc = np.zeros_like(self.p.x)
         self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)
-        self.nbr_start, self.nbr = self.grid.lists(self.p.x, self.p.id, self.n_own, self.scheme.radius)
+        (self.nbr_start, self.nbr), (self.order, self.hstart, self.hnbr) = self.grid.lists(
+            self.p.x, self.p.id, self.n_own, self.scheme.radius)
         self.x_built = self.p.x[:self.n_own].copy()
-        self.acc = np.zeros((self.n_own, self.p.dim))
-        self.drho = np.zeros(self.n_own)
+        # rates of every row: pair loops add to halo rows too; only owned rows are used
+        self.acc = np.zeros((len(self.p), self.p.dim))
+        self.drho = np.zeros(len(self.p))
+        rows = len(self.p) if self.scheme.shifting > 0.0 else 0
+        self.shift_grad = np.zeros((rows, shifting.COLUMNS))
         self.fluid = self.p.kind[:self.n_own] == FLUID
 
     def max_displacement(self):
@@ -72,30 +78,31 @@ class Model:
         a["v_visc"] = self.v_visc
         return a
 
-    def evaluate(self):
-        """Rates at the current state; returns (max |mu_ab|, max |a|) for the step-size limits."""
-        return self.scheme.evaluate(self)
+    def evaluate(self, shift_sums=False):
+        """Rates at the current state; returns (max |mu_ab|, max |a|) for the step-size limits.
+        With ``shift_sums`` the particle-shifting sums are accumulated too (see apply_shift)."""
+        return self.scheme.evaluate(self, shift_sums)
 
-    def shift(self, dt):
-        """Particle shifting after a step (physics/shifting.py), on fluid rows."""
+    def apply_shift(self, dt):
+        """Particle shifting (physics/shifting.py) of fluid rows, from the sums that the last
+        ``evaluate(shift_sums=True)`` accumulated."""
         sch, n, p = self.scheme, self.n_own, self.p
-        self.halo.refresh(self.arrays(), n, ("x", "v", "rho"))
-        sch._wall_state(self)
         dr = np.empty((n, p.dim))
         dv = np.empty((n, p.dim))
-        shifting.shift(p.x, p.v, self.v_visc, p.rho, p.m, p.h, p.kind, self.nbr_start, self.nbr, n,
-                       sch.kernel, sch.norm, sch.dim, sch.support, sch.shifting, dt,
-                       MAX_SHIFT * sch.dx, sch.dx ** sch.dim, sch.repulsive, dr, dv)
+        shifting.displacements(self.shift_grad, p.v, p.h, p.kind, n, sch.shifting, dt,
+                               MAX_SHIFT * sch.dx, dr, dv)
         p.x[:n] += dr
         p.v[:n] += dv
 
     def snapshot(self, time, step):
         """The particles of every rank as an output snapshot on rank 0, rows sorted by id (None on
         the other ranks)."""
-        own = self.halo.gather(self.owned())
-        if own is None:
-            return None
-        order = np.argsort(own.id, kind="stable")
-        own = own.take(order)
+        if self.halo.size == 1:  # one copy of the owned rows, straight into id order
+            own = self.p.take(np.argsort(self.p.id[:self.n_own], kind="stable"))
+        else:
+            own = self.halo.gather(self.owned())
+            if own is None:
+                return None
+            own = own.take(np.argsort(own.id, kind="stable"))
         return {"time": time, "step": step, "id": own.id, "kind": own.kind, "position": own.x,
                 "velocity": own.v, "density": own.rho, "pressure": own.p, "mass": own.m, "h": own.h}

@@ -65,7 +65,7 @@ def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
         if sweep == 1:
             for i in range(n_own):
                 counts[i + 1] += counts[i]
-            nbr = np.empty(counts[n_own], dtype=np.int64)
+            nbr = np.empty(counts[n_own], dtype=np.int32)
         for i in range(n_own):
             k = counts[i]
             found = 0
@@ -91,6 +91,55 @@ def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
     return counts, nbr
 
 
+@njit(cache=True)
+def build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
+    """Half lists for pair loops that visit each pair once (Newton's third law).
+
+    Rows are visited in the global order ``order`` (cell, then id); row order[a] lists the rows
+    that come after it in that order, are closer than ``radius``, and make a pair with at least one
+    owned row (rows < n_own). A sum over pairs in this order adds each particle's contributions in a
+    sequence fixed by the global order alone, so it too is the same on any number of ranks.
+    Returns (hstart, hnbr): the pairs of the a-th visited row are hnbr[hstart[a]:hstart[a + 1]].
+    """
+    n = x.shape[0]
+    pos = np.empty(n, dtype=np.int64)
+    for a in range(n):
+        pos[order[a]] = a
+    r2max = radius * radius
+    counts = np.zeros(n + 1, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for a in range(n):
+                counts[a + 1] += counts[a]
+            nbr = np.empty(counts[n], dtype=np.int32)
+        for a in range(n):
+            i = order[a]
+            k = counts[a]
+            found = 0
+            for oy in range(-1, 2):
+                yy = cy[i] + oy
+                if yy < 0 or yy >= ncy:
+                    continue
+                for ox in range(-1, 2):
+                    xx = cx[i] + ox
+                    if xx < 0 or xx >= ncx:
+                        continue
+                    c = yy * ncx + xx
+                    for b in range(start[c], start[c + 1]):
+                        j = order[b]
+                        if pos[j] <= a or (i >= n_own and j >= n_own):
+                            continue
+                        dx = x[i, 0] - x[j, 0]
+                        dy = x[i, 1] - x[j, 1]
+                        if dx * dx + dy * dy < r2max:
+                            if sweep == 1:
+                                nbr[k + found] = j
+                            found += 1
+            if sweep == 0:
+                counts[a + 1] = found
+    return counts, nbr
+
+
 class Grid:
     """The global cell grid: origin, cell side and shape. Plain data, the same on every rank."""
 
@@ -101,14 +150,17 @@ class Grid:
         self.shape = tuple(int(np.ceil(s / cell)) + 1 for s in span)
 
     def lists(self, x, ids, n_own, radius):
-        """Neighbour lists of the first n_own rows of x (all rows are candidates)."""
+        """Neighbour lists of the first n_own rows of x (all rows are candidates):
+        (start, nbr) full lists, and (order, hstart, hnbr) half lists (``build_half_lists``)."""
         n = x.shape[0]
         cx = np.empty(n, dtype=np.int64)
         cy = np.empty(n, dtype=np.int64)
         ncx, ncy = self.shape
         cell_of(x, n, self.origin, self.cell, ncx, ncy, cx, cy)
         order, start = sort_into_cells(cx, cy, ids, ncx, ncy)
-        return build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius)
+        full = build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius)
+        half = build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius)
+        return full, (order, *half)
 
     def cell_order(self, x, ids):
         """Rows sorted by (cell, id): a storage order with good memory locality."""

@@ -49,8 +49,8 @@ def cavity_centrelines(snap, params, h, kernel_id):
     return {"y_line": s, "u": u / lid, "x_line": s.copy(), "v": v / lid}
 
 
-def cavity_vortex_centre(snap, params, h, kernel_id):
-    """Primary vortex centre (x/l, y/l) from the velocity field of ``snap``."""
+def cavity_stream_function(snap, params, h, kernel_id):
+    """(s, psi): cell-centred coordinates s (units of l) and psi = int_0^y u dy' on that grid."""
     length = params["length"]
     s = cell_centres(VORTEX_GRID)
     gx, gy = np.meshgrid(s * length, s * length)
@@ -60,11 +60,27 @@ def cavity_vortex_centre(snap, params, h, kernel_id):
     u = np.nan_to_num(u)
     dy = length / VORTEX_GRID
     # stream_function starts at the first row (y = dy/2); add the trapezoid from the wall (u = 0).
-    psi = cavity.stream_function(u, dy) + 0.25 * u[0] * dy
+    return s, cavity.stream_function(u, dy) + 0.25 * u[0] * dy
+
+
+def vortex_centre_of(s, psi):
+    """(x/l, y/l) of psi's minimum, or NaN without a clockwise vortex (e.g. fluid at rest)."""
     if not np.any(psi < 0.0):
-        return math.nan, math.nan  # no clockwise vortex (e.g. the fluid at rest at t = 0)
-    x_c, y_c, _ = cavity.vortex_centre(s * length, s * length, psi)
-    return x_c / length, y_c / length
+        return math.nan, math.nan
+    x_c, y_c, _ = cavity.vortex_centre(s, s, psi)
+    return x_c, y_c
+
+
+def cavity_vortex_centre(snap, params, h, kernel_id):
+    """Primary vortex centre (x/l, y/l) from the velocity field of ``snap``."""
+    return vortex_centre_of(*cavity_stream_function(snap, params, h, kernel_id))
+
+
+def cavity_mean_vortex_centre(snaps, params, h, kernel_id):
+    """Vortex centre (x/l, y/l) of the stream function averaged over ``snaps`` (a steady flow's
+    centre without the particle noise of a single snapshot, about +-0.01 l at 40 x 40)."""
+    fields = [cavity_stream_function(snap, params, h, kernel_id) for snap in snaps]
+    return vortex_centre_of(fields[0][0], np.mean([psi for _, psi in fields], axis=0))
 
 
 def cavity_profiles(snap, params, h, kernel_id):

@@ -12,7 +12,8 @@ Pairs beyond the support 2 h_ab, with h_ab = (h_a + h_b)/2, are skipped (they wo
 import numpy as np
 from numba import njit
 
-from solver.kernels import dwdr_over_r, w
+from solver.kernels import dwdr_over_r, w, w_q
+from solver.physics import shifting
 from solver.physics.continuity import pair_rate
 from solver.physics.eos import sound_speed
 from solver.physics.viscosity import monaghan_pi, morris_factor_inv
@@ -41,31 +42,32 @@ def summation_density(x, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, supp
 
 
 @njit(cache=True)
-def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
+def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
            kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
-           repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho):
-    """Accelerations and density rates of the owned rows.
+           repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, with_shift, vol0, shift_grad):
+    """Accelerations and density rates of every row, visiting each pair once (half lists).
 
-    Returns (max |mu_ab| over fluid pairs, max |a| over fluid particles) for the step-size limits.
-    Per pair: one square root and two divisions (1/(r^2 + eta^2) and 1/(rho_a + rho_b)); P/rho^2 is
-    computed once per particle.
+    A pair's shared factors are computed once and added to both particles with the masses swapped
+    (the momentum and continuity terms are antisymmetric, resp. symmetric, in a and b), in the global
+    order of ``neighbours.build_half_lists``. Only owned rows' rates are complete.
+    Returns (max |mu_ab| over fluid pairs, max |a| over owned fluid particles) for the step limits.
     """
     n_all = x.shape[0]
     p_rho2 = np.empty(n_all)
     for j in range(n_all):
         p_rho2[j] = p[j] / (rho[j] * rho[j])
+        out_acc[j, 0] = 0.0
+        out_acc[j, 1] = 0.0
+        out_drho[j] = 0.0
+    if with_shift:
+        shift_grad[:] = 0.0
+        w0 = s * w_q(kernel, 0.0)
+        for j in range(n_all):
+            shift_grad[j, 2] = vol0 * w0 / (h[j] * h[j])
     max_mu = 0.0
-    max_acc2 = 0.0
-    for i in range(n_own):
+    for a in range(n_all):
+        i = order[a]
         fluid_i = kind[i] == 0
-        if not fluid_i and repulsive:
-            out_acc[i, 0] = 0.0
-            out_acc[i, 1] = 0.0
-            out_drho[i] = 0.0
-            continue
-        ax = 0.0
-        ay = 0.0
-        dr = 0.0
         xi = x[i, 0]
         yi = x[i, 1]
         vxi = v[i, 0]
@@ -74,10 +76,14 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
         wyi = v_visc[i, 1]
         rhoi = rho[i]
         pri = p_rho2[i]
+        mi = m[i]
         hi = h[i]
         ci = sound_speed(rhoi, rho0, c0)
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr[k]
+        ax = 0.0
+        ay = 0.0
+        dr = 0.0
+        for k in range(hstart[a], hstart[a + 1]):
+            j = hnbr[k]
             fluid_j = kind[j] == 0
             if not fluid_i and not fluid_j:
                 continue  # wall-wall pairs add nothing
@@ -90,22 +96,32 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
                 continue
             inv_h = 1.0 / hij
             q = r2 ** 0.5 * inv_h
-            hd2 = inv_h * inv_h * inv_h * inv_h  # s/h^(d+2) for d = 2
-            f = s * hd2 * dwdr_over_r(kernel, q)  # (1/r) dW/dr
-            gx = f * dx
+            sh2 = s * inv_h * inv_h
+            f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, q)
+            gx = f * dx  # grad_i W_ij; grad_j W_ji = -(gx, gy)
             gy = f * dy
-            vx = vxi - v[j, 0]
-            vy = vyi - v[j, 1]
             inv_r2 = 1.0 / (r2 + 0.01 * hij * hij)
-            if repulsive and not fluid_j:
-                # a repulsive wall: no density or pressure coupling, only the wall force and viscosity
+            mj = m[j]
+            ex = 0.0  # acceleration of i per unit m_j; j gets -(ex, ey) per unit m_i
+            ey = 0.0
+            if repulsive and not (fluid_i and fluid_j):
+                # fluid against a repulsive wall: only the wall force and viscosity, on the fluid side
                 fr = repulsive_factor(rep_d, rep_r0, r2)
-                ax += fr * dx
-                ay += fr * dy
+                if with_shift:  # a single wall row does not complete the kernel: do not shift
+                    shift_grad[i, 7] = 1.0
+                    shift_grad[j, 7] = 1.0
+                if fluid_i:
+                    ax += fr * dx
+                    ay += fr * dy
+                else:
+                    out_acc[j, 0] -= fr * dx
+                    out_acc[j, 1] -= fr * dy
             else:
-                dr += pair_rate(m[j], vx, vy, gx, gy)
-                if not fluid_i:
-                    continue
+                vx = vxi - v[j, 0]
+                vy = vyi - v[j, 1]
+                vg = pair_rate(1.0, vx, vy, gx, gy)
+                dr += mj * vg
+                out_drho[j] += mi * vg
                 vdotr = vx * dx + vy * dy
                 mu = hij * vdotr * inv_r2
                 if abs(mu) > max_mu:
@@ -114,21 +130,37 @@ def forces(x, v, v_visc, rho, p, m, h, kind, nbr_start, nbr, n_own,
                 if artificial:
                     cj = sound_speed(rho[j], rho0, c0)
                     bracket += monaghan_pi(alpha, ci, cj, rhoi, rho[j], mu, vdotr)
-                ax -= m[j] * bracket * gx
-                ay -= m[j] * bracket * gy
-            if laminar and fluid_i:
-                fv = morris_factor_inv(m[j], nu, rhoi, rho[j], f * r2, inv_r2)
-                ax += fv * (wxi - v_visc[j, 0])
-                ay += fv * (wyi - v_visc[j, 1])
-        if fluid_i:
-            ax += fx
-            ay += fy
-            out_acc[i, 0] = ax
-            out_acc[i, 1] = ay
-            if ax * ax + ay * ay > max_acc2:
-                max_acc2 = ax * ax + ay * ay
-        else:
+                ex = -bracket * gx
+                ey = -bracket * gy
+            if with_shift and not (repulsive and not (fluid_i and fluid_j)):
+                shifting.accumulate(shift_grad, i, j, vol0, kernel, q, sh2, gx, gy, mi / rhoi,
+                                    mj / rho[j], v_visc[j, 0] - wxi, v_visc[j, 1] - wyi)
+            if laminar:
+                kv = morris_factor_inv(1.0, nu, rhoi, rho[j], f * r2, inv_r2)
+                ex += kv * (wxi - v_visc[j, 0])
+                ey += kv * (wyi - v_visc[j, 1])
+            if fluid_i:
+                ax += mj * ex
+                ay += mj * ey
+            if fluid_j:
+                out_acc[j, 0] -= mi * ex
+                out_acc[j, 1] -= mi * ey
+        out_acc[i, 0] += ax
+        out_acc[i, 1] += ay
+        out_drho[i] += dr
+    max_acc2 = 0.0
+    for i in range(n_own):
+        if kind[i] != 0:
             out_acc[i, 0] = 0.0
             out_acc[i, 1] = 0.0
-        out_drho[i] = dr
+            continue
+        out_acc[i, 0] += fx
+        out_acc[i, 1] += fy
+        a2 = out_acc[i, 0] * out_acc[i, 0] + out_acc[i, 1] * out_acc[i, 1]
+        if a2 > max_acc2:
+            max_acc2 = a2
+    if repulsive:
+        for i in range(n_own):
+            if kind[i] != 0:
+                out_drho[i] = 0.0
     return max_mu, max_acc2 ** 0.5

@@ -62,12 +62,15 @@ def _run_case(case_name, params, out_dir, progress_bar=True, rank=0, halo=None):
         progress = Progress(out_dir / "progress.json", params["t_end"], outputs, progress_bar)
     previous = {s: signal.signal(s, sim.request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
     state, message = "succeeded", None
-    last = {}
+    recent = []  # the snapshots of the last FIGURE_WINDOW viscous times, for the summary's figures
+    window = FIGURE_WINDOW * params["length"] ** 2 / params["nu"]
 
     def on_output(snap):
         if snap is None:  # another rank writes the files
             return
-        last["snap"] = snap
+        recent.append(snap)
+        while recent[0]["time"] < snap["time"] - window or recent[0]["time"] <= 0.0 < snap["time"]:
+            recent.pop(0)
         outputs.snapshot(snap)
 
     try:
@@ -79,11 +82,14 @@ def _run_case(case_name, params, out_dir, progress_bar=True, rank=0, halo=None):
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
-    summary = make_summary(sim, model, case_name, params, last.get("snap"), state, message)
+    summary = make_summary(sim, model, case_name, params, recent, state, message)
     if root:
         outputs.finish(summary)
         progress.finish(sim, state, message)
     return RunResult(state, summary, message, root)
+
+
+FIGURE_WINDOW = 0.5  # viscous times l^2/nu over which the summary averages a steady flow's figures
 
 
 def simulation_for(model, params):
@@ -93,18 +99,26 @@ def simulation_for(model, params):
                       params["max_steps"], RHO_BAND)
 
 
-def case_figures(case_name, snap, params, scheme):
-    """The case's headline figures for summary.json."""
+def case_figures(case_name, snaps, params, scheme):
+    """The case's headline figures for summary.json, from the last snapshot(s).
+
+    Cavity: ``vortex_centre`` of the stream function averaged over the snapshots of the last
+    FIGURE_WINDOW viscous times (``vortex_centre_window``: their first and last time), and
+    ``vortex_centre_last`` of the last snapshot alone.
+    """
     from solver import profiles
 
+    snap = snaps[-1]
     if case_name == "cavity":
-        x, y = profiles.cavity_vortex_centre(snap, params, scheme.h0, scheme.kernel)
-        return {"vortex_centre": [x, y], "time": snap["time"]}
+        mean = profiles.cavity_mean_vortex_centre(snaps, params, scheme.h0, scheme.kernel)
+        last = profiles.cavity_vortex_centre(snap, params, scheme.h0, scheme.kernel)
+        return {"vortex_centre": list(mean), "vortex_centre_last": list(last),
+                "vortex_centre_window": [snaps[0]["time"], snap["time"]], "time": snap["time"]}
     return {"max_relative_error": profiles.poiseuille_error(snap, params, scheme.dx),
             "time": snap["time"]}
 
 
-def make_summary(sim, model, case_name, params, snap, state, message):
+def make_summary(sim, model, case_name, params, snaps, state, message):
     """The summary (collective under MPI: counts and the density range are global)."""
     halo = model.halo
     particles = halo.sum(model.n_own)
@@ -121,8 +135,8 @@ def make_summary(sim, model, case_name, params, snap, state, message):
     }
     if hasattr(halo, "describe"):
         summary["decomposition"] = halo.describe()
-    if snap is not None:
-        summary["figures"] = case_figures(case_name, snap, params, model.scheme)
+    if snaps:
+        summary["figures"] = case_figures(case_name, snaps, params, model.scheme)
     return summary
 
 

@@ -52,7 +52,7 @@ class Scheme:
         """Neighbour-list radius: the largest kernel support plus the skin."""
         return self.support * self.h_max + self.skin
 
-    def evaluate(self, model):
+    def evaluate(self, model, shift_sums=False):
         a, n, p = model.arrays(), model.n_own, model.p
         halo = model.halo
         halo.refresh(a, n, ("x", "v", "rho"))
@@ -65,11 +65,13 @@ class Scheme:
         eos.pressure(p.rho, self.rho0, self.c0, p.p)
         self._wall_state(model)
         return rates.forces(
-            p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.nbr_start, model.nbr, n,
+            p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.order, model.hstart,
+            model.hnbr, n,
             self.kernel, self.norm, self.dim, self.support, self.nu * self.viscous_norm, self.rho0,
             self.c0, self.alpha,
             self.laminar, self.artificial, self.repulsive, self.repulsive_d, self.repulsive_r0,
-            self.body_force[0], self.body_force[1], model.acc, model.drho)
+            self.body_force[0], self.body_force[1], model.acc, model.drho,
+            shift_sums, self.dx ** self.dim, model.shift_grad)
 
     def _wall_state(self, model):
         """Viscous-term velocity of every row (and the extrapolated wall pressure, if chosen)."""

@@ -37,9 +37,9 @@ class Simulation:
         """Compile every numba function the loop uses, so the loop's timing excludes compilation."""
         start = clock.perf_counter()
         m = self.model
-        m.evaluate()
+        m.evaluate(shift_sums=m.scheme.shifting > 0.0)
         if m.scheme.shifting > 0.0:
-            m.shift(0.0)
+            m.apply_shift(0.0)
         self._check(0, 0.0)
         self.jit_seconds = clock.perf_counter() - start
 

@@ -56,8 +56,10 @@ def test_pair_forces_are_equal_and_opposite(name):
         h = np.ones(2)
         acc = np.zeros((2, 2))
         drho = np.zeros(2)
-        start = np.array([0, 2, 4])
-        nbr = np.array([0, 1, 0, 1])
-        forces(x, v, v, rho, p, m, h, np.zeros(2, np.int8), start, nbr, 2, k, norm(k, 2), 2, 2.0,
-               1e-3, 1000.0, 10.0, 0.5, True, True, False, 0.0, 1.0, 0.0, 0.0, acc, drho)
+        order = np.array([0, 1])
+        hstart = np.array([0, 1, 1])
+        hnbr = np.array([1], dtype=np.int32)
+        forces(x, v, v, rho, p, m, h, np.zeros(2, np.int8), order, hstart, hnbr, 2, k, norm(k, 2), 2, 2.0,
+               1e-3, 1000.0, 10.0, 0.5, True, True, False, 0.0, 1.0, 0.0, 0.0, acc, drho,
+               False, 1.0, np.zeros((0, 8)))
         np.testing.assert_allclose(m[0] * acc[0], -m[1] * acc[1], rtol=1e-13, atol=1e-300)
