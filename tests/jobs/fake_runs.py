@@ -8,7 +8,7 @@ from pathlib import Path
 from jobs.launchers.local import LocalLauncher, default_mpiexec
 
 FAKE_SOLVER = Path(__file__).with_name("fake_solver.py")
-TEST_RANKS = 1  # flip to 2 once the solver decomposes the domain (the fake does not care)
+TEST_RANKS = 1  # the fake-solver tests count one process per job; the end-to-end test uses 2 ranks
 
 
 def fake_launcher(grace=2.0):

@@ -15,22 +15,23 @@ from solver.params import resolve
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi, pytest.mark.timeout(300)]
 
-SMALL = {"resolution": 10, "periodic_particles": 4, "t_end": 0.05, "output_interval": 0.01}
+SMALL = {"resolution": 10, "periodic_particles": 8, "t_end": 0.05, "output_interval": 0.01}
 
 
 @pytest.fixture(scope="module")
 def real_solver(tmp_path_factory):
-    """Skip unless `wcsph run` works here; this run also fills numba's cache for the job below."""
+    """`wcsph run` must work here (it is this repository's solver); this run also fills numba's
+    cache for the job below."""
     out = tmp_path_factory.mktemp("probe")
     argv = [default_mpiexec(), "-n", str(TEST_RANKS), default_solver_command(), "run", "poiseuille",
             "--out", str(out), *[f"--set={k}={v}" for k, v in SMALL.items()]]
     try:
         probe = subprocess.run(argv, capture_output=True, text=True, timeout=240)
     except (OSError, subprocess.TimeoutExpired) as exc:
-        pytest.skip(f"the solver CLI is not usable yet: {exc}")
+        pytest.fail(f"the solver CLI is not usable: {exc}")
     if probe.returncode != 0 or not (out / "fields.nc").exists():
         last = (probe.stderr.strip().splitlines() or ["no output"])[-1]
-        pytest.skip(f"the solver CLI is not functional yet (exit {probe.returncode}): {last}")
+        pytest.fail(f"the solver CLI failed (exit {probe.returncode}): {last}")
     return default_solver_command()
 
 
@@ -39,7 +40,7 @@ def test_a_small_poiseuille_job_matches_the_exact_solution_and_has_plots(start_s
     server = start_server(WCSPH_SOLVER_COMMAND=real_solver)
     with server.client(timeout=60) as client:
         response = client.post("/jobs", json={"case": "poiseuille", "parameters": SMALL,
-                                              "ranks": TEST_RANKS})
+                                              "ranks": 2})
         assert response.status_code == 202
         job_id = response.json()["id"]
         done = wait_for(lambda: (j := client.get(f"/jobs/{job_id}").json())["state"]
