@@ -49,7 +49,7 @@ class Model:
         self.v_visc = np.zeros_like(self.p.x)
         self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)
         (self.nbr_start, self.nbr), (self.order, self.hstart, self.hnbr) = self.grid.lists(
-            self.p.x, self.p.id, self.n_own, self.scheme.radius)
+            self.p.x, self.p.id, self.p.kind, self.n_own, self.scheme.radius, self.scheme.summation)
         self.x_built = self.p.x[:self.n_own].copy()
         # rates of every row: pair loops add to halo rows too; only owned rows are used
         self.acc = np.zeros((len(self.p), self.p.dim))

@@ -57,8 +57,12 @@ def sort_into_cells(cx, cy, ids, ncx, ncy):
 
 
 @njit(cache=True)
-def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
-    """CSR neighbour lists (self included) of rows 0..n_own-1 among all rows, in the global order."""
+def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need):
+    """CSR neighbour lists (self included) of rows 0..n_own-1 among all rows, in the global order.
+
+    Only rows with ``need[i]`` get a list (the others an empty one): the pair loops run on half
+    lists, and full lists serve only the wall passes (and summation density).
+    """
     r2max = radius * radius
     counts = np.zeros(n_own + 1, dtype=np.int64)
     for sweep in range(2):
@@ -67,6 +71,8 @@ def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
                 counts[i + 1] += counts[i]
             nbr = np.empty(counts[n_own], dtype=np.int32)
         for i in range(n_own):
+            if not need[i]:
+                continue
             k = counts[i]
             found = 0
             for oy in range(-1, 2):
@@ -92,12 +98,13 @@ def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
 
 
 @njit(cache=True)
-def build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
+def build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, kind):
     """Half lists for pair loops that visit each pair once (Newton's third law).
 
     Rows are visited in the global order ``order`` (cell, then id); row order[a] lists the rows
     that come after it in that order, are closer than ``radius``, and make a pair with at least one
-    owned row (rows < n_own). A sum over pairs in this order adds each particle's contributions in a
+    owned row (rows < n_own) and at least one fluid row (kind 0: wall-wall pairs add nothing to
+    any equation). A sum over pairs in this order adds each particle's contributions in a
     sequence fixed by the global order alone, so it too is the same on any number of ranks.
     Returns (hstart, hnbr): the pairs of the a-th visited row are hnbr[hstart[a]:hstart[a + 1]].
     """
@@ -127,7 +134,7 @@ def build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius):
                     c = yy * ncx + xx
                     for b in range(start[c], start[c + 1]):
                         j = order[b]
-                        if pos[j] <= a or (i >= n_own and j >= n_own):
+                        if pos[j] <= a or (i >= n_own and j >= n_own) or (kind[i] and kind[j]):
                             continue
                         dx = x[i, 0] - x[j, 0]
                         dy = x[i, 1] - x[j, 1]
@@ -149,17 +156,19 @@ class Grid:
         span = np.asarray(upper, dtype=np.float64) - self.origin
         self.shape = tuple(int(np.ceil(s / cell)) + 1 for s in span)
 
-    def lists(self, x, ids, n_own, radius):
+    def lists(self, x, ids, kind, n_own, radius, full_for_fluid=False):
         """Neighbour lists of the first n_own rows of x (all rows are candidates):
-        (start, nbr) full lists, and (order, hstart, hnbr) half lists (``build_half_lists``)."""
+        (start, nbr) full lists of the walls (and of the fluid too with ``full_for_fluid``), and
+        (order, hstart, hnbr) half lists (``build_half_lists``)."""
         n = x.shape[0]
         cx = np.empty(n, dtype=np.int64)
         cy = np.empty(n, dtype=np.int64)
         ncx, ncy = self.shape
         cell_of(x, n, self.origin, self.cell, ncx, ncy, cx, cy)
         order, start = sort_into_cells(cx, cy, ids, ncx, ncy)
-        full = build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius)
-        half = build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius)
+        need = (kind[:n_own] != 0) | full_for_fluid
+        full = build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need)
+        half = build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, kind)
         return full, (order, *half)
 
     def cell_order(self, x, ids):

@@ -19,6 +19,8 @@ from solver.physics.eos import sound_speed
 from solver.physics.viscosity import monaghan_pi, morris_factor_inv
 from solver.physics.walls import repulsive_factor
 
+PACKED = 10  # x, y, vx, vy, viscous-term vx, vy, P/rho^2, m, rho, h
+
 
 @njit(cache=True)
 def summation_density(x, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, support,
@@ -53,9 +55,19 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     Returns (max |mu_ab| over fluid pairs, max |a| over owned fluid particles) for the step limits.
     """
     n_all = x.shape[0]
-    p_rho2 = np.empty(n_all)
+    # What the pair loop reads of a neighbour, one row per particle: two cache lines, not ten.
+    q = np.empty((n_all, PACKED))
     for j in range(n_all):
-        p_rho2[j] = p[j] / (rho[j] * rho[j])
+        q[j, 0] = x[j, 0]
+        q[j, 1] = x[j, 1]
+        q[j, 2] = v[j, 0]
+        q[j, 3] = v[j, 1]
+        q[j, 4] = v_visc[j, 0]
+        q[j, 5] = v_visc[j, 1]
+        q[j, 6] = p[j] / (rho[j] * rho[j])
+        q[j, 7] = m[j]
+        q[j, 8] = rho[j]
+        q[j, 9] = h[j]
         out_acc[j, 0] = 0.0
         out_acc[j, 1] = 0.0
         out_drho[j] = 0.0
@@ -68,16 +80,16 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     for a in range(n_all):
         i = order[a]
         fluid_i = kind[i] == 0
-        xi = x[i, 0]
-        yi = x[i, 1]
-        vxi = v[i, 0]
-        vyi = v[i, 1]
-        wxi = v_visc[i, 0]
-        wyi = v_visc[i, 1]
-        rhoi = rho[i]
-        pri = p_rho2[i]
-        mi = m[i]
-        hi = h[i]
+        xi = q[i, 0]
+        yi = q[i, 1]
+        vxi = q[i, 2]
+        vyi = q[i, 3]
+        wxi = q[i, 4]
+        wyi = q[i, 5]
+        pri = q[i, 6]
+        mi = q[i, 7]
+        rhoi = q[i, 8]
+        hi = q[i, 9]
         ci = sound_speed(rhoi, rho0, c0)
         ax = 0.0
         ay = 0.0
@@ -87,21 +99,22 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
             fluid_j = kind[j] == 0
             if not fluid_i and not fluid_j:
                 continue  # wall-wall pairs add nothing
-            dx = xi - x[j, 0]
-            dy = yi - x[j, 1]
+            dx = xi - q[j, 0]
+            dy = yi - q[j, 1]
             r2 = dx * dx + dy * dy
-            hij = 0.5 * (hi + h[j])
+            hij = 0.5 * (hi + q[j, 9])
             rs = support * hij
             if r2 >= rs * rs or r2 == 0.0:
                 continue
             inv_h = 1.0 / hij
-            q = r2 ** 0.5 * inv_h
+            qij = r2 ** 0.5 * inv_h
             sh2 = s * inv_h * inv_h
-            f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, q)
+            f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
             gx = f * dx  # grad_i W_ij; grad_j W_ji = -(gx, gy)
             gy = f * dy
             inv_r2 = 1.0 / (r2 + 0.01 * hij * hij)
-            mj = m[j]
+            mj = q[j, 7]
+            rhoj = q[j, 8]
             ex = 0.0  # acceleration of i per unit m_j; j gets -(ex, ey) per unit m_i
             ey = 0.0
             if repulsive and not (fluid_i and fluid_j):
@@ -117,8 +130,8 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                     out_acc[j, 0] -= fr * dx
                     out_acc[j, 1] -= fr * dy
             else:
-                vx = vxi - v[j, 0]
-                vy = vyi - v[j, 1]
+                vx = vxi - q[j, 2]
+                vy = vyi - q[j, 3]
                 vg = pair_rate(1.0, vx, vy, gx, gy)
                 dr += mj * vg
                 out_drho[j] += mi * vg
@@ -126,19 +139,19 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                 mu = hij * vdotr * inv_r2
                 if abs(mu) > max_mu:
                     max_mu = abs(mu)
-                bracket = pri + p_rho2[j]
+                bracket = pri + q[j, 6]
                 if artificial:
-                    cj = sound_speed(rho[j], rho0, c0)
-                    bracket += monaghan_pi(alpha, ci, cj, rhoi, rho[j], mu, vdotr)
+                    cj = sound_speed(rhoj, rho0, c0)
+                    bracket += monaghan_pi(alpha, ci, cj, rhoi, rhoj, mu, vdotr)
                 ex = -bracket * gx
                 ey = -bracket * gy
             if with_shift and not (repulsive and not (fluid_i and fluid_j)):
-                shifting.accumulate(shift_grad, i, j, vol0, kernel, q, sh2, gx, gy, mi / rhoi,
-                                    mj / rho[j], v_visc[j, 0] - wxi, v_visc[j, 1] - wyi)
+                shifting.accumulate(shift_grad, i, j, vol0, kernel, qij, sh2, gx, gy, mi / rhoi,
+                                    mj / rhoj, q[j, 4] - wxi, q[j, 5] - wyi)
             if laminar:
-                kv = morris_factor_inv(1.0, nu, rhoi, rho[j], f * r2, inv_r2)
-                ex += kv * (wxi - v_visc[j, 0])
-                ey += kv * (wyi - v_visc[j, 1])
+                kv = morris_factor_inv(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
+                ex += kv * (wxi - q[j, 4])
+                ey += kv * (wyi - q[j, 5])
             if fluid_i:
                 ax += mj * ex
                 ay += mj * ey
