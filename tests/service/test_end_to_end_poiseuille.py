@@ -1,6 +1,7 @@
 """End to end with the real solver: a small Poiseuille job through the service, its fields.nc
 against the exact transient solution, and one of its plots."""
 import subprocess
+import time
 import sys
 from pathlib import Path
 
@@ -70,3 +71,23 @@ def test_a_small_poiseuille_job_matches_the_exact_solution_and_has_plots(start_s
     # particles, so they get a looser bound than the interior.
     assert error.max() < 0.10, error
     assert error[1:-1].max() < 0.05, error
+
+
+def test_cancelling_a_real_two_rank_job_leaves_no_rank_behind(start_server, real_solver):
+    """A real `mpiexec -n 2` solver job (both ranks, mpiexec and its proxies) is gone within 5 s."""
+    from fake_runs import processes_of
+
+    server = start_server(WCSPH_SOLVER_COMMAND=real_solver)
+    long = {**SMALL, "t_end": 60.0, "output_interval": 1.0}
+    with server.client(timeout=60) as client:
+        job_id = client.post("/jobs", json={"case": "poiseuille", "parameters": long,
+                                            "ranks": 2}).json()["id"]
+        job = wait_for(lambda: (j := client.get(f"/jobs/{job_id}").json())["state"] == "running"
+                       and j["progress"] and j["progress"]["step"] > 0 and j, timeout=120)
+        pids = processes_of(job_id) + [job["handle"]["pid"]]
+        assert len(pids) >= 4  # the wrapper, mpiexec, its proxy, two ranks
+        started = time.monotonic()
+        assert client.post(f"/jobs/{job_id}/cancel").status_code == 200
+        wait_for(lambda: client.get(f"/jobs/{job_id}").json()["state"] == "cancelled", timeout=5)
+        assert time.monotonic() - started < 5
+        assert not processes_of(job_id, pids)
