@@ -5,7 +5,8 @@ DualSPHysics, Crespo et al. 2015), second order, two evaluations of the rates pe
     corrector:  v' = v + dt a*,    x' = x + dt (v + v')/2,
                 rho' = rho (2 - eps)/(2 + eps),  eps = -(D*/rho*) dt
 with a*, D* the rates at the predicted state. Particle shifting (if on) uses sums gathered in the
-second evaluation and is applied after the corrector. Only fluid particles move; wall particles keep their
+second evaluation and is applied after the corrector, every SHIFT_EVERY steps with the time since
+the last shift (a slow regularisation: this halves its cost at the same strength). Only fluid particles move; wall particles keep their
 positions and evolve density only. The step size comes from the rates at the start of the step
 (Scheme.time_step), reduced over all ranks, and is clipped so output times are hit exactly.
 """
@@ -13,7 +14,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0):
     """Save the state at the start of the step in (x0, v0, rho0) and advance half a step."""
     for i in range(n):
@@ -27,7 +28,7 @@ def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0):
                 v[i, d] += half * acc[i, d]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0):
     """The full step from the start-of-step state, with the rates at the midpoint."""
     for i in range(n):
@@ -40,9 +41,14 @@ def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0):
                 v[i, d] = v_new
 
 
+SHIFT_EVERY = 2  # steps between particle shifts; each shift uses the time since the last one
+
+
 class Midpoint:
     def __init__(self, model):
         self.model = model
+        self.steps = 0
+        self.since_shift = 0.0
 
     def step(self, dt_max):
         """Advance one step of at most ``dt_max``; returns the dt taken."""
@@ -58,9 +64,12 @@ class Midpoint:
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0)
-        shifting = m.scheme.shifting > 0.0
+        self.steps += 1
+        shifting = m.scheme.shifting > 0.0 and self.steps % SHIFT_EVERY == 0
         m.evaluate(shift_sums=shifting)
         correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0)
+        self.since_shift += dt
         if shifting:
-            m.apply_shift(dt)
+            m.apply_shift(self.since_shift)
+            self.since_shift = 0.0
         return dt

@@ -9,7 +9,7 @@ from dataclasses import fields
 import numpy as np
 
 from solver.halo import ALL_FIELDS
-from solver.neighbours import Grid
+from solver.neighbours import Grid, max_displacement
 from solver.particles import FLUID, Particles
 from solver.physics import shifting
 from solver.scheme import Scheme
@@ -59,8 +59,7 @@ class Model:
         self.fluid = self.p.kind[:self.n_own] == FLUID
 
     def max_displacement(self):
-        d = self.p.x[:self.n_own] - self.x_built
-        return float(np.sqrt((d * d).sum(axis=1).max())) if self.n_own else 0.0
+        return max_displacement(self.p.x, self.x_built, self.n_own)
 
     def maybe_rebuild(self):
         """Rebuild when any particle may have moved by half the skin (a global decision)."""

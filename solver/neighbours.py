@@ -179,3 +179,15 @@ class Grid:
         cell_of(x, n, self.origin, self.cell, self.shape[0], self.shape[1], cx, cy)
         order, _ = sort_into_cells(cx, cy, ids, self.shape[0], self.shape[1])
         return order
+
+
+@njit(cache=True)
+def max_displacement(x, x_built, n):
+    """Largest distance any of the first n rows moved since the lists were built."""
+    d2 = 0.0
+    for i in range(n):
+        dx = x[i, 0] - x_built[i, 0]
+        dy = x[i, 1] - x_built[i, 1]
+        if dx * dx + dy * dy > d2:
+            d2 = dx * dx + dy * dy
+    return d2 ** 0.5

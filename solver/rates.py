@@ -20,6 +20,10 @@ from solver.physics.viscosity import monaghan_pi, morris_factor_inv
 from solver.physics.walls import repulsive_factor
 
 PACKED = 10  # x, y, vx, vy, viscous-term vx, vy, P/rho^2, m, rho, h
+# Fused multiply-adds and reciprocals, but no reassociation: sums keep their order, so results stay
+# bitwise the same on any number of ranks (every rank runs the same machine code). With numpy's
+# error model a division by zero gives inf (caught by the state check) instead of a test per division.
+PAIR_MATH = {"contract", "arcp", "nsz"}
 
 
 @njit(cache=True)
@@ -43,7 +47,7 @@ def summation_density(x, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, supp
         out_rho[i] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
 def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
            kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
            repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, with_shift, vol0, shift_grad):
@@ -78,7 +82,7 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
             shift_grad[j, 2] = vol0 * w0 / (h[j] * h[j])
     max_mu = 0.0
     for a in range(n_all):
-        i = order[a]
+        i = np.uint32(order[a])
         fluid_i = kind[i] == 0
         xi = q[i, 0]
         yi = q[i, 1]
@@ -95,7 +99,7 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
         ay = 0.0
         dr = 0.0
         for k in range(hstart[a], hstart[a + 1]):
-            j = hnbr[k]
+            j = np.uint32(hnbr[k])  # unsigned: no negative-index wraparound test per access
             fluid_j = kind[j] == 0
             if not fluid_i and not fluid_j:
                 continue  # wall-wall pairs add nothing

@@ -9,7 +9,7 @@ from numba import njit
 GAMMA = 7.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pressure(rho, rho0, c0, out):
     """P_a = B ((rho_a/rho0)^7 - 1) for every particle, written into ``out``."""
     b = c0 * c0 * rho0 / GAMMA

@@ -53,7 +53,7 @@ def accumulate(grad, i, j, vol0, kernel, q, sh2, gx, gy, vol_i, vol_j, du, dv):
     grad[j, 6] += vol_i * dv * gy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def displacements(grad, v, h, kind, n_own, coeff, dt, max_shift, out_dr, out_dv):
     """Shift and first-order velocity correction of every owned fluid particle (not applied)."""
     for i in range(n_own):

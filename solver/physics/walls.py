@@ -24,7 +24,7 @@ REPULSIVE_P1 = 12
 REPULSIVE_P2 = 4
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def extrapolate(x, v, p, kind, wall_v, nbr_start, nbr, n_own, kernel, h, s, dim, support,
                 with_pressure, v_visc, p_out):
     """Viscous-term velocity (and optionally pressure) of every owned wall particle.
