@@ -34,9 +34,9 @@ def test_paper_set_up_finds_the_vortex_centre(run):
     e_before, _ = kinetic_energy(r.out, t_end - 1.0)  # one viscous time l^2/nu earlier
     change = abs(e_end - e_before) / e_end
     print(f"kinetic energy change over the last viscous time: {change:.3%}")
-    # What the README states: the kinetic energy changes by about 3 % over the last viscous time
-    # (measured 3.1 %, falling slowly: the particles keep reordering under shifting; the Stokes flow
-    # itself settles within about 0.3 s).
+    # What the README states: the kinetic energy changes by 1-3 % over the last viscous time
+    # (measured 1.3 % to 3.2 % with the shifting variants tried; the particles keep reordering under
+    # shifting, while the Stokes flow itself settles within about 0.3 s).
     assert change < 0.05
 
 
