@@ -80,6 +80,14 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
         w0 = s * w_q(kernel, 0.0)
         for j in range(n_all):
             shift_grad[j, 2] = vol0 * w0 / (h[j] * h[j])
+    h_const = h[0] if n_all else 1.0  # constant h (the usual case): h_ab, 2 h_ab, 1/h_ab fixed
+    const_h = True
+    for j in range(n_all):
+        if h[j] != h_const:
+            const_h = False
+            break
+    rs2_const = (support * h_const) ** 2
+    inv_h_const = 1.0 / h_const
     max_mu = 0.0
     for a in range(n_all):
         i = np.uint32(order[a])
@@ -106,11 +114,17 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
             dx = xi - q[j, 0]
             dy = yi - q[j, 1]
             r2 = dx * dx + dy * dy
-            hij = 0.5 * (hi + q[j, 9])
-            rs = support * hij
-            if r2 >= rs * rs or r2 == 0.0:
-                continue
-            inv_h = 1.0 / hij
+            if const_h:
+                hij = h_const
+                if r2 >= rs2_const or r2 == 0.0:
+                    continue
+                inv_h = inv_h_const
+            else:
+                hij = 0.5 * (hi + q[j, 9])
+                rs = support * hij
+                if r2 >= rs * rs or r2 == 0.0:
+                    continue
+                inv_h = 1.0 / hij
             qij = r2 ** 0.5 * inv_h
             sh2 = s * inv_h * inv_h
             f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
