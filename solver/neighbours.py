@@ -56,44 +56,59 @@ def sort_into_cells(cx, cy, ids, ncx, ncy):
     return order, start
 
 
+@njit(cache=True, inline="always")
+def _scan(x, i, cx, cy, order, start, ncx, ncy, r2max, half, pos, a, n_own, kind, out, k, write):
+    """Rows closer than sqrt(r2max) to row i, in the global order (cells dy, dx from -1 to +1,
+    within a cell by id); written to out[k:] when ``write``. Returns how many.
+
+    With ``half``, only rows after position ``a`` of the order that pair with row i while at least
+    one of the two is owned (< n_own) and at least one is fluid (kind 0).
+    """
+    found = 0
+    for oy in range(-1, 2):
+        yy = cy[i] + oy
+        if yy < 0 or yy >= ncy:
+            continue
+        for ox in range(-1, 2):
+            xx = cx[i] + ox
+            if xx < 0 or xx >= ncx:
+                continue
+            c = yy * ncx + xx
+            for b in range(start[c], start[c + 1]):
+                j = order[b]
+                if half and (pos[j] <= a or (i >= n_own and j >= n_own) or (kind[i] and kind[j])):
+                    continue
+                dx = x[i, 0] - x[j, 0]
+                dy = x[i, 1] - x[j, 1]
+                if dx * dx + dy * dy < r2max:
+                    if write:
+                        out[k + found] = j
+                    found += 1
+    return found
+
+
 @njit(cache=True)
-def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need):
+def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need, kind):
     """CSR neighbour lists (self included) of rows 0..n_own-1 among all rows, in the global order.
 
     Only rows with ``need[i]`` get a list (the others an empty one): the pair loops run on half
     lists, and full lists serve only the wall passes (and summation density).
     """
     r2max = radius * radius
+    pos = np.empty(0, dtype=np.int64)
     counts = np.zeros(n_own + 1, dtype=np.int64)
+    nbr = np.empty(0, dtype=np.int32)
     for sweep in range(2):
         if sweep == 1:
             for i in range(n_own):
                 counts[i + 1] += counts[i]
             nbr = np.empty(counts[n_own], dtype=np.int32)
         for i in range(n_own):
-            if not need[i]:
-                continue
-            k = counts[i]
-            found = 0
-            for oy in range(-1, 2):
-                yy = cy[i] + oy
-                if yy < 0 or yy >= ncy:
-                    continue
-                for ox in range(-1, 2):
-                    xx = cx[i] + ox
-                    if xx < 0 or xx >= ncx:
-                        continue
-                    c = yy * ncx + xx
-                    for a in range(start[c], start[c + 1]):
-                        j = order[a]
-                        dx = x[i, 0] - x[j, 0]
-                        dy = x[i, 1] - x[j, 1]
-                        if dx * dx + dy * dy < r2max:
-                            if sweep == 1:
-                                nbr[k + found] = j
-                            found += 1
-            if sweep == 0:
-                counts[i + 1] = found
+            if need[i]:
+                found = _scan(x, i, cx, cy, order, start, ncx, ncy, r2max, False, pos, 0, n_own,
+                              kind, nbr, counts[i], sweep == 1)
+                if sweep == 0:
+                    counts[i + 1] = found
     return counts, nbr
 
 
@@ -114,34 +129,15 @@ def build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, kind):
         pos[order[a]] = a
     r2max = radius * radius
     counts = np.zeros(n + 1, dtype=np.int64)
+    nbr = np.empty(0, dtype=np.int32)
     for sweep in range(2):
         if sweep == 1:
             for a in range(n):
                 counts[a + 1] += counts[a]
             nbr = np.empty(counts[n], dtype=np.int32)
         for a in range(n):
-            i = order[a]
-            k = counts[a]
-            found = 0
-            for oy in range(-1, 2):
-                yy = cy[i] + oy
-                if yy < 0 or yy >= ncy:
-                    continue
-                for ox in range(-1, 2):
-                    xx = cx[i] + ox
-                    if xx < 0 or xx >= ncx:
-                        continue
-                    c = yy * ncx + xx
-                    for b in range(start[c], start[c + 1]):
-                        j = order[b]
-                        if pos[j] <= a or (i >= n_own and j >= n_own) or (kind[i] and kind[j]):
-                            continue
-                        dx = x[i, 0] - x[j, 0]
-                        dy = x[i, 1] - x[j, 1]
-                        if dx * dx + dy * dy < r2max:
-                            if sweep == 1:
-                                nbr[k + found] = j
-                            found += 1
+            found = _scan(x, order[a], cx, cy, order, start, ncx, ncy, r2max, True, pos, a, n_own,
+                          kind, nbr, counts[a], sweep == 1)
             if sweep == 0:
                 counts[a + 1] = found
     return counts, nbr
@@ -167,7 +163,7 @@ class Grid:
         cell_of(x, n, self.origin, self.cell, ncx, ncy, cx, cy)
         order, start = sort_into_cells(cx, cy, ids, ncx, ncy)
         need = (kind[:n_own] != 0) | full_for_fluid
-        full = build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need)
+        full = build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need, kind)
         half = build_half_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, kind)
         return full, (order, *half)
 

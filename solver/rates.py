@@ -16,7 +16,8 @@ from solver.kernels import dwdr_over_r, w, w_q
 from solver.physics import shifting
 from solver.physics.continuity import pair_rate
 from solver.physics.eos import sound_speed
-from solver.physics.viscosity import monaghan_pi, morris_factor_inv
+from solver.physics.momentum import p_over_rho2
+from solver.physics.viscosity import monaghan_pi, morris_factor, mu_ab
 from solver.physics.walls import repulsive_factor
 
 PACKED = 10  # x, y, vx, vy, viscous-term vx, vy, P/rho^2, m, rho, h
@@ -68,7 +69,7 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
         q[j, 3] = v[j, 1]
         q[j, 4] = v_visc[j, 0]
         q[j, 5] = v_visc[j, 1]
-        q[j, 6] = p[j] / (rho[j] * rho[j])
+        q[j, 6] = p_over_rho2(p[j], rho[j])
         q[j, 7] = m[j]
         q[j, 8] = rho[j]
         q[j, 9] = h[j]
@@ -154,7 +155,7 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                 dr += mj * vg
                 out_drho[j] += mi * vg
                 vdotr = vx * dx + vy * dy
-                mu = hij * vdotr * inv_r2
+                mu = mu_ab(hij, vdotr, inv_r2)
                 if abs(mu) > max_mu:
                     max_mu = abs(mu)
                 bracket = pri + q[j, 6]
@@ -167,7 +168,7 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                 shifting.accumulate(shift_grad, i, j, vol0, kernel, qij, sh2, gx, gy, mi / rhoi,
                                     mj / rhoj, q[j, 4] - wxi, q[j, 5] - wyi)
             if laminar:
-                kv = morris_factor_inv(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
+                kv = morris_factor(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
                 ex += kv * (wxi - q[j, 4])
                 ey += kv * (wyi - q[j, 5])
             if fluid_i:

@@ -13,21 +13,15 @@ from numba import njit
 
 
 @njit(cache=True, inline="always")
-def morris_factor(m_b, nu, rho_a, rho_b, r_dot_grad, r2, eta2):
-    """Scalar that multiplies v_ab in Morris' laminar term."""
-    return m_b * 4.0 * nu * r_dot_grad / ((rho_a + rho_b) * (r2 + eta2))
-
-
-@njit(cache=True, inline="always")
-def morris_factor_inv(m_b, nu, rho_a, rho_b, r_dot_grad, inv_r2_eta2):
-    """``morris_factor`` with 1/(r^2 + eta^2) given (shared with mu_ab in the pair loop)."""
+def morris_factor(m_b, nu, rho_a, rho_b, r_dot_grad, inv_r2_eta2):
+    """The scalar that multiplies v_ab in Morris' term, given 1/(r^2 + eta^2) (shared with mu_ab)."""
     return m_b * 4.0 * nu * r_dot_grad * inv_r2_eta2 / (rho_a + rho_b)
 
 
 @njit(cache=True, inline="always")
-def mu_ab(h, v_dot_r, r2, eta2):
+def mu_ab(h, v_dot_r, inv_r2_eta2):
     """Monaghan's mu_ab = h v_ab . r_ab / (r^2 + eta^2); its largest |value| also bounds dt."""
-    return h * v_dot_r / (r2 + eta2)
+    return h * v_dot_r * inv_r2_eta2
 
 
 @njit(cache=True, inline="always")
