@@ -1,4 +1,5 @@
-"""The solver's sub-commands of `wcsph` (``wcsph/__init__.py`` dispatches): run, params, cases, bench.
+"""The solver's sub-commands of `wcsph` (``wcsph/__init__.py`` dispatches): run, params, cases, bench,
+validate.
 
 Errors in what the user typed end with one line on stderr and exit status 2; a run that failed (went
 unstable, or could not write its output: a full disk) with exit status 3, its last good snapshot
@@ -50,6 +51,18 @@ def register_bench(sub):
     bench.add_argument("--steps", type=int, default=100)
     bench.add_argument("--resolution", type=int, default=200)
     bench.set_defaults(func=cmd_bench)
+
+
+def register_validate(sub):
+    val = sub.add_parser("validate", help="run the cases' validation checks and write a report")
+    val.add_argument("--quick", action="store_true", help="the quick subset (what CI runs)")
+    val.add_argument("--out", default="out/validation", help="report folder (default: out/validation)")
+    val.add_argument("--case", action="extend", nargs="+", default=[], metavar="NAME",
+                     help="only these cases' checks (default: every registered case)")
+    val.add_argument("--ranks", type=int, default=1,
+                     help="MPI ranks of each run whose check does not fix its own (default 1)")
+    val.add_argument("--list", action="store_true", help="list the selected checks, run nothing")
+    val.set_defaults(func=cmd_validate)
 
 
 def _overrides(case, config, assignments):
@@ -141,3 +154,22 @@ def cmd_bench(args):
     from solver.bench import main as bench_main
 
     return bench_main(steps=args.steps, resolution=args.resolution)
+
+
+def cmd_validate(args):
+    """Exit status 0 when every check passes, 1 when one fails (2: bad input, as elsewhere)."""
+    from solver.validation.runner import selected_checks, validate
+
+    if args.ranks < 1:
+        raise ParameterError("ranks", args.ranks, "an integer >= 1", "out of range:")
+    checks = selected_checks(args.case, args.quick)
+    if args.list:
+        for c in checks:
+            print(f"{c.case}/{c.name}{' [quick]' * c.quick}: {c.describe_setups()}; {c.figure_doc} "
+                  f"{c.target.describe()} against {c.reference} ({c.source})")
+        return 0
+    command = "wcsph validate" + " --quick" * args.quick + \
+        "".join(f" --case {n}" for n in args.case) + f" --ranks {args.ranks}" * (args.ranks > 1)
+    rows = validate(checks, args.out, args.ranks, say=lambda line: print(line, flush=True),
+                    quick=args.quick, command=command)
+    return 0 if all(r["passed"] for r in rows) else 1

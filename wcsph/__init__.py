@@ -1,8 +1,8 @@
 """The `wcsph` console script: one entry that hands each sub-command to the package that owns it.
 
 Sub-commands come from the entry-point group ``wcsph.commands`` (``name = "module:register"``; the
-solver registers run, params, cases, bench; the service registers serve), with the built-in table
-below when the distribution's metadata is not installed. ``register(subparsers)`` adds the command's
+solver registers run, params, cases, bench, validate; the service registers serve), over the built-in
+table below (which serves when the distribution's metadata is not installed, or predates a command). ``register(subparsers)`` adds the command's
 parser and sets ``func``. The solver never imports the service, and `wcsph run` never loads FastAPI:
 a register function imports nothing heavy.
 """
@@ -17,6 +17,7 @@ from solver.errors import ParameterError
 GROUP = "wcsph.commands"
 BUILTIN = {"run": "solver.cli:register_run", "params": "solver.cli:register_params",
            "cases": "solver.cli:register_cases", "bench": "solver.cli:register_bench",
+           "validate": "solver.cli:register_validate",
            "serve": "service.cli:register_serve",
            **{name: f"service.client_cli:register_{name}"
               for name in ("submit", "jobs", "status", "logs", "cancel", "fetch", "rm")}}
@@ -24,9 +25,10 @@ EXIT_BAD_INPUT = 2
 
 
 def commands():
-    """{name: 'module:function'}: the entry points, else the built-in table."""
+    """{name: 'module:function'}: the built-in table, with the entry points over it (an install whose
+    metadata predates a command, e.g. an editable one, still gets it)."""
     found = {ep.name: ep.value for ep in entry_points(group=GROUP)}
-    return found or dict(BUILTIN)
+    return {**BUILTIN, **found}
 
 
 def parser():

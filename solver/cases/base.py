@@ -30,6 +30,9 @@ Optional (defaults in brackets)
     ``summary_window(params)``    simulated seconds of snapshots that ``figures`` receives [0: the last].
     ``plots(fields, profiles, run)``  {png name: matplotlib Figure} from the fields.nc and profiles.nc
                                   Datasets [none].
+    ``VALIDATION``                the case's checks for `wcsph validate` (``solver.validation.checks
+                                  .Check``: set-ups, figure, reference and source, target, quick or
+                                  not, PNGs), by convention in a block at the end of the module [none].
 ``run`` is the frozen run configuration (``solver.config.RunConfig``: every parameter and derived
 value). A snapshot is a dict of numpy arrays sorted by particle id (see ``solver.output``).
 
@@ -163,3 +166,9 @@ class Case:
     def plots(self, fields, profiles, run) -> dict:
         hook = getattr(self.module, "plots", None)
         return dict(hook(fields, profiles, run)) if hook else {}
+
+    def validation(self) -> tuple:
+        """The case's validation checks, each stamped with the case's name."""
+        from dataclasses import replace
+
+        return tuple(replace(c, case=self.name) for c in getattr(self.module, "VALIDATION", ()))

@@ -351,3 +351,75 @@ def plots(fields, profiles, run):
 
     return {"cavity_centrelines.png": cavity_plots.centrelines(profiles, run.params),
             "cavity_velocity.png": cavity_plots.velocity(fields, profiles, run.params)}
+
+
+# --- validation checks (`wcsph validate`; solver/validation/checks.py) ------------------------------
+from solver.validation.checks import Target, declare  # noqa: E402  (the block stays at the end)
+
+GHIA = "Ghia, Ghia & Shin (1982)"
+RE1 = "Schreiber & Keller (1983); the paper (0.50, 0.765)"
+_PLOTS = ("cavity_centrelines.png", "cavity_velocity.png")
+# Re = U l / nu with U = 1 mm/s and l = 1 mm (l/U = 1 s): Re = 100, 400, 1000 are nu = 1e-8, 2.5e-9,
+# 1e-9 m^2/s. t_end in l/U until the case's own t_end follows Re: 10 at Re = 100 (issue 9's runs),
+# 20 at 400, 30 at 1000; the output interval keeps five or more snapshots in the last l/U.
+GHIA_SETUPS = {100: {"nu": 1e-8, "t_end": 10.0}, 400: {"nu": 2.5e-9, "t_end": 20.0, "output_interval": 0.2},
+               1000: {"nu": 1e-9, "t_end": 30.0, "output_interval": 0.2}}
+
+
+def centres_after(t0):
+    """The vortex centre (x/l, y/l) of every snapshot at t >= t0 (profiles.nc)."""
+    def figure(run):
+        prof = run.profiles()
+        later = prof.time.values >= t0
+        return [(float(x), float(y)) for x, y in zip(prof.vortex_x.values[later], prof.vortex_y.values[later])]
+    return figure
+
+
+def centre_last_crossing(run):
+    """Mean of the snapshots' vortex centres over the last l/U (the summary's ``vortex_centre``
+    averages over half a viscous time, which at Re = 1000 is longer than the run)."""
+    prof = run.profiles()
+    p = run.summary["parameters"]
+    later = prof.time.values >= prof.time.values[-1] - p["length"] / abs(p["lid_velocity"]) - 1e-9
+    return float(prof.vortex_x.values[later].mean()), float(prof.vortex_y.values[later].mean())
+
+
+def _density(name, setup, quick=False):
+    return declare(name, lambda run: run.summary["density_range"], "fluid density range / rho0 (the run "
+                 "succeeding: no fluid particle left)", (0.97, 1.03), "issue 9", Target("range"),
+                 setup=setup, quick=quick)
+
+
+def _ghia_checks(re, n, target):
+    setup = {**GHIA_SETUPS[re], "resolution": n}
+    tag = f"re{re}_{n}"
+    return (
+        declare(f"{tag}_ghia_mean", lambda run: run.figures["ghia_error_mean"],
+              "max |u - Ghia|, |v - Ghia| / U, centre lines averaged over the last l/U", 0.0, GHIA,
+              Target("max", target), setup=setup, plots=_PLOTS),
+        declare(f"{tag}_ghia_last", lambda run: run.figures["ghia_error_last"],
+              "max |u - Ghia|, |v - Ghia| / U, last snapshot (1.5 x the mean's target)", 0.0, GHIA,
+              Target("max", 1.5 * target), setup=setup),
+        _density(f"{tag}_density", setup),
+    )
+
+
+VALIDATION = (
+    declare("re1_40", lambda run: run.figures["vortex_centre"],
+          "vortex centre (x/l, y/l), stream function averaged over the last half viscous time",
+          (0.50, 0.765), RE1, Target("abs", 0.01), quick=True, plots=_PLOTS),
+    _density("re1_40_density", {}, quick=True),
+    declare("re1_40_every", centres_after(1.0), "vortex centre (x/l, y/l) of each snapshot at t >= 1 s",
+          (0.50, 0.765), RE1, Target("abs", 0.01, every=True)),
+    declare("re1_80_every", centres_after(1.0), "vortex centre (x/l, y/l) of each snapshot at t >= 1 s",
+          (0.50, 0.765), RE1, Target("abs", 0.005, every=True), setup={"resolution": 80}, plots=_PLOTS),
+    *_ghia_checks(100, 50, 0.010),
+    *_ghia_checks(100, 100, 0.006),
+    *_ghia_checks(400, 100, 0.015),
+    *_ghia_checks(1000, 100, 0.025),
+    declare("re1000_200_vortex", centre_last_crossing,
+          "primary vortex centre (x/l, y/l), snapshots' centres averaged over the last l/U",
+          VORTEX_CENTRE_GHIA[1000], GHIA, Target("abs", 0.01),
+          setup={**GHIA_SETUPS[1000], "resolution": 200, "output_interval": 0.25}, plots=_PLOTS),
+    _density("re1000_200_density", {**GHIA_SETUPS[1000], "resolution": 200, "output_interval": 0.25}),
+)

@@ -84,3 +84,13 @@ def plots(fields, profiles, run):
     return {"couette_profiles.png": channel.profile_figure(profiles, p["length"], exact(p), title, "U"),
             "couette_error.png": channel.error_figure(
                 profiles, _scale(p), "U", "Start-up Couette flow: velocity error across the channel")}
+
+
+# --- validation checks (`wcsph validate`; solver/validation/checks.py) ------------------------------
+from solver.validation.checks import Target, declare  # noqa: E402  (the block stays at the end)
+
+VALIDATION = (
+    declare("startup_40", lambda run: [float(e) for e in run.profiles().max_error.values],
+          "max layer error / U at each output time to t = 1 s", 0.0, "exact series (Batchelor 1967)",
+          Target("max", 0.005, every=True), quick=True, plots=("couette_profiles.png", "couette_error.png")),
+)

@@ -340,3 +340,44 @@ def plots(fields, profiles, run):
 
     return {"cylinders_velocity.png": cylinders_plots.velocity_figure(fields, profiles, run),
             "cylinders_drag.png": cylinders_plots.drag_figure(profiles)}
+
+
+# --- validation checks (`wcsph validate`; solver/validation/checks.py) ------------------------------
+from solver.validation.checks import Target, declare  # noqa: E402  (the block stays at the end)
+
+SOURCE = "Sangani & Acrivos (1982), Table 1"
+_PLOTS = ("cylinders_velocity.png", "cylinders_drag.png")
+
+
+def _drag(run):
+    return run.figures["K"]
+
+
+def _phi_checks(phi, reference):
+    tag = f"phi{phi:g}".replace(".", "")
+    setup = {"solid_fraction": phi}
+    return (
+        declare(f"{tag}_50", _drag, "drag K = F / (mu U), 50 across", reference, SOURCE,
+              Target("rel", 0.02), setup=setup, plots=_PLOTS),
+        declare(f"{tag}_50_body_force", lambda run: run.figures["K_body_force"],
+              "K from the body force, 50 across", reference, SOURCE, Target("rel", 0.02), setup=setup),
+        declare(f"{tag}_50_steady", lambda run: run.figures["steadiness"],
+              "|U(end) - U(window start)| / U over the last 10 %", 0.0, "steady Stokes flow",
+              Target("max", 1e-3), setup=setup),
+        declare(f"{tag}_50_stokes", lambda run: run.figures["reynolds_diameter"], "Re_d = U 2a / nu", 0.0,
+              "Stokes flow: Re_d << 1", Target("max", 0.1), setup=setup),
+        declare(f"{tag}_50_density", lambda run: run.summary["density_range"], "fluid density range / rho0",
+              (0.98, 1.02), "incompressible: rho0", Target("range"), setup=setup),
+        declare(f"{tag}_convergence", lambda *runs: [abs(r.figures["relative_error"]) for r in runs],
+              "|K / K_ref - 1| at 30 / 50 / 70 across", 0.0, SOURCE, Target("max", 0.04),
+              setups=[{**setup, "resolution": n} for n in (30, 50, 70)]),
+    )
+
+
+VALIDATION = (
+    *_phi_checks(0.1, 24.83),
+    *_phi_checks(0.2, 51.53),
+    # measured +1.4 % at 30 across (module docstring); 4 %: the convergence target at every resolution
+    declare("phi02_30", _drag, "drag K = F / (mu U), 30 across", 51.53, SOURCE, Target("rel", 0.04),
+          setup={"solid_fraction": 0.2, "resolution": 30}, quick=True, plots=_PLOTS),
+)

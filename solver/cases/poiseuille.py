@@ -96,3 +96,43 @@ def plots(fields, profiles, run):
     return {"poiseuille_profiles.png": channel.profile_figure(profiles, p["length"], exact(p), title, "v0"),
             "poiseuille_error.png": channel.error_figure(
                 profiles, v0, "v0", "Poiseuille flow: velocity error across the channel")}
+
+
+# --- validation checks (`wcsph validate`; solver/validation/checks.py) ------------------------------
+from solver.validation.checks import Target, declare  # noqa: E402  (the block stays at the end)
+
+EXACT = "exact series (Morris et al. 1997)"
+_PLOTS = ("poiseuille_profiles.png", "poiseuille_error.png")
+
+
+def error_at(profiles, t):
+    """max_error of profiles.nc at output time t (which must be one)."""
+    i = int(np.argmin(np.abs(profiles.time.values - t)))
+    if abs(profiles.time.values[i] - t) > 1e-9:
+        raise ValueError(f"no output at t = {t} s")
+    return float(profiles.max_error.values[i])
+
+
+def _errors_at(*times):
+    """The figure: max_error at these output times (a number for one time)."""
+    def figure(run):
+        errors = [error_at(run.profiles(), t) for t in times]
+        return errors if len(errors) > 1 else errors[0]
+    return figure
+
+
+VALIDATION = (
+    declare("paper_40_early", _errors_at(0.05, 0.1, 0.5), "max layer error / v0 at t = 0.05, 0.1, 0.5 s",
+          0.0, EXACT, Target("max", 0.01), plots=_PLOTS),
+    declare("paper_40", _errors_at(1.0), "max layer error / v0 at t = 1 s", 0.0,
+          EXACT + "; the paper: 0.2 %", Target("max", 0.005)),
+    declare("paper_40_density", lambda run: run.summary["density_range"], "fluid density range / rho0",
+          (0.995, 1.005), "incompressible: rho0", Target("range")),
+    # 0.587 / 0.207 / 0.082 % measured at 20 / 40 / 80 across (README): the quick set's guard
+    declare("coarse_20", _errors_at(1.0), "max layer error / v0 at t = 1 s", 0.0,
+          EXACT + "; measured 0.587 %", Target("max", 0.006),
+          setup={"resolution": 20, "periodic_particles": 10}, quick=True, plots=_PLOTS),
+    declare("convergence", lambda *runs: [error_at(r.profiles(), 1.0) for r in runs],
+          "max layer error / v0 at t = 1 s, 20 / 40 / 80 across", 0.0, EXACT, Target("falls"),
+          setups=[{"resolution": n, "periodic_particles": 8, "output_interval": 0.5} for n in (20, 40, 80)]),
+)

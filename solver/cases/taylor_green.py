@@ -241,3 +241,40 @@ def plots(fields, profiles, run):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return {"taylor_green_decay.png": decay, "taylor_green_errors.png": errors}
+
+
+# --- validation checks (`wcsph validate`; solver/validation/checks.py) ------------------------------
+from solver.validation.checks import Target, declare  # noqa: E402  (the block stays at the end)
+
+EXACT = "exact decay (Taylor & Green 1937)"
+_PLOTS = ("taylor_green_decay.png", "taylor_green_errors.png")
+
+
+def speed_errors_over_time(run):
+    """(max-speed errors at every output time t > 0, the L1 speed error at the last)."""
+    prof = run.profiles()
+    later = prof.time.values > 0
+    return [float(e) for e in prof.max_speed_error.values[later]], float(prof.l1_speed_error.values[-1])
+
+
+def _errors(run):
+    """(worst max-speed error over t > 0, L1 error at the end): what falls with resolution."""
+    worst, l1 = speed_errors_over_time(run)
+    return max(worst), l1
+
+
+VALIDATION = (
+    declare("re100_50_max_speed", lambda run: speed_errors_over_time(run)[0],
+          "max-speed error at each output time t > 0 to 2 L/U", 0.0, EXACT + "; PySPH EDAC 1.75 %",
+          Target("max", 0.01, every=True), quick=True, plots=_PLOTS),
+    declare("re100_50_l1", lambda run: speed_errors_over_time(run)[1], "L1 speed error at t = 2 L/U", 0.0,
+          EXACT + "; PySPH EDAC 2.0 %", Target("max", 0.015), quick=True),
+    declare("re100_50_decay_rate", lambda run: run.figures["decay_rate_ratio"],
+          "decay rate of the peak speed / exact", 1.0, EXACT, Target("abs", 0.02), quick=True),
+    declare("re100_50_to_100_max_speed", lambda *runs: [_errors(r)[0] for r in runs],
+          "worst max-speed error, 50 / 100 across", 0.0, EXACT, Target("falls"),
+          setups=[{}, {"resolution": 100}], plots=_PLOTS),
+    declare("re100_50_to_100_l1", lambda *runs: [_errors(r)[1] for r in runs],
+          "L1 speed error at t = 2 L/U, 50 / 100 across", 0.0, EXACT, Target("falls"),
+          setups=[{}, {"resolution": 100}]),
+)

@@ -1,0 +1,159 @@
+"""`wcsph validate`: run the cases' declared checks and judge each against its target.
+
+Each set-up runs in its own process (``wcsph run``, under ``mpiexec -n N`` for N > 1 ranks), so a
+crash, a bad parameter or an unstable run fails the checks of that run and the report goes on.
+Checks that share a set-up (case, overrides, ranks) share its run. Runs go to DIR/runs/.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from solver.errors import ParameterError
+from solver.validation.checks import RunOutput, Setup, Verdict, format_value, judge
+
+
+def selected_checks(case_names=None, quick=False) -> list:
+    """The checks of the named cases (all registered cases when None), the quick ones with ``quick``.
+
+    Raises ParameterError for a name that is not a case, or a case that declares no checks."""
+    from solver.cases.registry import all_cases, get_case, names
+
+    if not case_names:
+        cases = all_cases()
+    else:
+        known = names()
+        unknown = [n for n in case_names if n not in known]
+        if unknown:
+            raise ParameterError("case", unknown[0], "one of " + ", ".join(known), "unknown case")
+        cases = [get_case(n, files=False) for n in dict.fromkeys(case_names)]
+        empty = [c.name for c in cases if not c.validation()]
+        if empty:
+            with_checks = [c.name for c in all_cases() if c.validation()]
+            raise ParameterError("case", empty[0], "a case with checks: " + ", ".join(with_checks),
+                                 "declares no validation checks:")
+    checks = [c for case in cases for c in case.validation() if c.quick or not quick]
+    if not checks:
+        raise ParameterError("case", ",".join(case_names or []) or "all", "cases with quick checks",
+                             "no checks selected:")
+    return checks
+
+
+def toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    return json.dumps(str(value))  # a TOML basic string is a JSON string
+
+
+def mpiexec() -> str:
+    """The mpiexec beside this Python (the mpich wheel's), else on PATH; WCSPH_MPIEXEC wins."""
+    if os.environ.get("WCSPH_MPIEXEC"):
+        return os.environ["WCSPH_MPIEXEC"]
+    beside = Path(sys.executable).parent / "mpiexec"
+    return str(beside) if beside.exists() else (shutil.which("mpiexec") or "mpiexec")
+
+
+def run_subprocess(case: str, setup, ranks: int, out: Path) -> RunOutput:
+    """Run one set-up with `wcsph run` in a process of its own; its output in ``out.log``."""
+    import subprocess
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    config = out.with_suffix(".toml")
+    config.write_text("".join(f"{k} = {toml_value(v)}\n" for k, v in setup.overrides))
+    command = [sys.executable, "-m", "wcsph", "run", case, "--out", str(out), "--config", str(config),
+               "--quiet"]
+    if ranks > 1:
+        command = [mpiexec(), "-n", str(ranks), *command]
+    log = out.with_suffix(".log")
+    start = time.monotonic()
+    with open(log, "w") as fh:
+        fh.write(" ".join(command) + "\n")
+        fh.flush()
+        code = subprocess.run(command, stdout=fh, stderr=subprocess.STDOUT).returncode
+    wall = time.monotonic() - start
+    lines = [ln for ln in log.read_text().splitlines() if ln.strip()]
+    errors = [ln for ln in lines if "error" in ln.lower()]
+    message = (errors or lines or [""])[-1] if code != 0 else ""
+    return RunOutput(out, code, wall, message)
+
+
+def run_key(c, setup, default_ranks: int) -> tuple:
+    """(case, overrides, ranks) with the overrides that equal the case's defaults left out, so that
+    {} and {"resolution": 50} of a case whose default is 50 are one run."""
+    from solver.cases.registry import get_case
+
+    defaults = {p.name: p.default for p in get_case(c.case, files=False).table()}
+    overrides = tuple((k, v) for k, v in setup.overrides if k not in defaults or defaults[k] != v)
+    return c.case, overrides, setup.ranks or default_ranks
+
+
+def plan(checks, default_ranks: int) -> dict:
+    """{run key: run folder name}, one run per distinct set-up, in check order."""
+    runs = {}
+    for c in checks:
+        for s in c.setups:
+            key = run_key(c, s, default_ranks)
+            if key not in runs:
+                runs[key] = f"{c.case}-{len(runs) + 1:02d}-{c.name}"
+    return runs
+
+
+def evaluate(c, outputs: list) -> Verdict:
+    """The check's verdict from its runs' outputs; a failed run or figure fails the check."""
+    failed = [o for o in outputs if not o.succeeded]
+    if failed:
+        o = failed[0]
+        why = o.message or (o.summary.get("message") if (o.out / "summary.json").is_file() else "")
+        return Verdict(False, None, f"run failed (exit {o.returncode}): {why}".strip())
+    try:
+        value = c.figure(*outputs)
+    except Exception as exc:  # a figure that cannot be computed is a failed check, not a crash
+        return Verdict(False, None, f"figure: {type(exc).__name__}: {exc}")
+    return judge(c.target, value, c.reference)
+
+
+def validate(checks, out, default_ranks=1, runner=run_subprocess, say=print, quick=False,
+             command="wcsph validate") -> list[dict]:
+    """Run every set-up once, judge every check, write the report into ``out``; the rows."""
+    from solver.validation import report
+
+    start = time.monotonic()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = plan(checks, default_ranks)
+    outputs = {}
+    say(f"wcsph validate: {len(checks)} checks, {len(runs)} runs, into {out}/")
+    for i, (key, name) in enumerate(runs.items(), 1):
+        case, overrides, ranks = key
+        setup = Setup(overrides, ranks)
+        say(f"[{i}/{len(runs)}] {case} ({setup.describe()}, {ranks} rank{'s' * (ranks > 1)}): running")
+        result = runner(case, setup, ranks, out / "runs" / name)
+        outputs[key] = result
+        state = "ok" if result.succeeded else f"FAILED (exit {result.returncode}) {result.message}"
+        say(f"[{i}/{len(runs)}] {case}: {state}, {result.wall_seconds:.0f} s")
+        for c in checks:  # every check whose runs are all done is judged now
+            keys = [run_key(c, s, default_ranks) for s in c.setups]
+            if key in keys and all(k in outputs for k in keys):
+                say(f"    {c.case}/{c.name}: " + _line(c, evaluate(c, [outputs[k] for k in keys])))
+    rows = []
+    for c in checks:
+        keys = [run_key(c, s, default_ranks) for s in c.setups]
+        rows.append(report.row(c, evaluate(c, [outputs[k] for k in keys]), [outputs[k] for k in keys],
+                               [k[2] for k in keys], out))
+    report.write(rows, out, quick, command, time.monotonic() - start)
+    passed = sum(r["passed"] for r in rows)
+    say(f"wcsph validate: {passed} of {len(rows)} checks pass; report in {out / 'report.md'}")
+    return rows
+
+
+def _line(c, verdict) -> str:
+    text = "pass" if verdict.passed else "FAIL"
+    detail = f" ({verdict.detail})" if verdict.detail else ""
+    return f"{text}: {format_value(verdict.figure)} against {format_value(c.reference)}, " \
+           f"{c.target.describe()}{detail}"
