@@ -170,6 +170,10 @@ def cmd_validate(args):
         return 0
     command = "wcsph validate" + " --quick" * args.quick + \
         "".join(f" --case {n}" for n in args.case) + f" --ranks {args.ranks}" * (args.ranks > 1)
-    rows = validate(checks, args.out, args.ranks, say=lambda line: print(line, flush=True),
-                    quick=args.quick, command=command)
+    try:
+        rows = validate(checks, args.out, args.ranks, say=lambda line: print(line, flush=True),
+                        quick=args.quick, command=command)
+    except KeyboardInterrupt:  # the running `wcsph run` got the same Ctrl-C and kept its snapshot
+        print("wcsph: validate interrupted; no report written", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0 if all(r["passed"] for r in rows) else 1

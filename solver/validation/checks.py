@@ -199,4 +199,4 @@ def format_value(value) -> str:
         return value
     if isinstance(value, (list, tuple)):
         return "(" + ", ".join(format_value(v) for v in value) + ")"
-    return f"{float(value):.4g}"
+    return f"{float(value):.5g}"

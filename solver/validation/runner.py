@@ -157,3 +157,29 @@ def _line(c, verdict) -> str:
     detail = f" ({verdict.detail})" if verdict.detail else ""
     return f"{text}: {format_value(verdict.figure)} against {format_value(c.reference)}, " \
            f"{c.target.describe()}{detail}"
+
+
+def declared(case: str, name: str):
+    """The check ``name`` that ``case`` declares."""
+    from solver.cases.registry import get_case
+
+    found = {c.name: c for c in get_case(case, files=False).validation()}
+    if name not in found:
+        raise ParameterError("check", name, "one of " + ", ".join(found), f"{case} declares no such check:")
+    return found[name]
+
+
+def judge_runs(case: str, name: str, *outs) -> Verdict:
+    """The verdict of a declared check on runs already made (output folders, one per set-up): the
+    tests judge their runs by the declared targets, so each target is written once. The runs'
+    parameters must be the check's set-ups."""
+    c = declared(case, name)
+    outputs = [RunOutput(Path(o), 0, 0.0) for o in outs]
+    if len(outputs) != len(c.setups):
+        raise ValueError(f"{case}/{name} takes {len(c.setups)} runs, got {len(outputs)}")
+    for o, s in zip(outputs, c.setups):
+        ran = o.summary["parameters"]
+        wrong = {k: (v, ran.get(k)) for k, v in s.overrides if ran.get(k) != v}
+        if wrong:
+            raise ValueError(f"{case}/{name}: the run's parameters differ from the set-up: {wrong}")
+    return evaluate(c, outputs)
