@@ -6,8 +6,9 @@ import h5py
 import numpy as np
 import pytest
 
+from solver.validation.runner import judge_runs
+
 pytestmark = pytest.mark.slow
-TARGET = (0.50, 0.765)
 
 
 def kinetic_energy(out, t):
@@ -26,9 +27,10 @@ def test_paper_set_up_finds_the_vortex_centre(run):
     assert r.result.state == "succeeded", r.result.message  # no particle left the cavity
     x, y = r.summary["figures"]["vortex_centre"]
     print(f"vortex centre 40x40: ({x:.4f}, {y:.4f})")
-    assert abs(x - TARGET[0]) <= 0.01 and abs(y - TARGET[1]) <= 0.01
-    low, high = r.summary["density_range"]
-    assert 0.97 <= low and high <= 1.03
+    # the declared checks (solver/cases/cavity.py): within 0.01 of (0.50, 0.765); 0.97-1.03 rho0
+    for name in ("re1_40", "re1_40_density"):
+        verdict = judge_runs("cavity", name, r.out)
+        assert verdict.passed, (name, verdict)
     t_end = r.summary["time"]
     e_end, _ = kinetic_energy(r.out, t_end)
     e_before, _ = kinetic_energy(r.out, t_end - 1.0)  # one viscous time l^2/nu earlier

@@ -5,7 +5,8 @@ K = F / (mu U) with U the superficial velocity and F the force per cylinder unde
 fluid inside the cylinder, lattice spacing), the drag re-evaluated from a snapshot against the
 solver's own momentum balance, and the wall drag against the body force at steady state on a
 coarse cell. Slow tests (``@pytest.mark.slow``; the module also holds fast ones, so no module-wide
-``pytestmark``): the targets at phi = 0.1 and 0.2, 50 across, and the convergence with resolution.
+``pytestmark``): the targets at phi = 0.1 and 0.2, 50 across, and the convergence with resolution, as the case
+declares them (``VALIDATION`` in solver/cases/cylinders.py, what `wcsph validate` judges).
 """
 import math
 
@@ -16,9 +17,9 @@ from solver.cases import cylinders, cylinders_drag
 from solver.config import resolve
 from solver.particles import FLUID
 from solver.setup import build
+from solver.validation.runner import judge_runs
 
 TARGETS = {0.1: 24.83, 0.2: 51.53}  # Sangani & Acrivos (1982), Table 1
-TARGET_ERROR = 0.02                  # at 50 particles across the cell
 
 
 def layout_of(**overrides):
@@ -158,12 +159,12 @@ def test_drag_within_two_percent_of_sangani_acrivos(run, phi):
           f"{fig['steadiness']:.1e}, Re_d {fig['reynolds_diameter']:.3g}, "
           f"density {r.summary['density_range']}")
     assert fig["reference_K"] == TARGETS[phi]
-    assert abs(fig["relative_error"]) <= TARGET_ERROR
-    assert abs(fig["relative_error_body_force"]) <= TARGET_ERROR
-    assert fig["steadiness"] < 1e-3
-    assert fig["reynolds_diameter"] < 0.1
-    low, high = r.summary["density_range"]
-    assert 0.98 <= low and high <= 1.02
+    # the declared checks (solver/cases/cylinders.py): K and K from the body force within 2 %,
+    # steadiness <= 1e-3, Re_d <= 0.1, density within 0.98-1.02 rho0
+    tag = f"phi{phi:g}".replace(".", "")
+    for name in ("50", "50_body_force", "50_steady", "50_stokes", "50_density"):
+        verdict = judge_runs("cylinders", f"{tag}_{name}", r.out)
+        assert verdict.passed, (name, verdict)
 
 
 @pytest.mark.slow
@@ -172,10 +173,12 @@ def test_convergence_with_resolution(run, phi):
     """30, 50 and 70 across: reported; within 4 % at every one of them (measured -3.6 % at 30,
     phi = 0.1, from the lattice count of its area; +2.3 % at 70, phi = 0.2, where the count
     exceeds phi by 0.8 % and K carries a +1 % bias of the particle lattice; see the case docstring)."""
-    errors = {}
+    errors, runs = {}, []
     for n in (30, 50, 70):
-        fig = run("cylinders", solid_fraction=phi, resolution=n).summary["figures"]
+        runs.append(run("cylinders", solid_fraction=phi, resolution=n))
+        fig = runs[-1].summary["figures"]
         errors[n] = (fig["relative_error"], fig["solid_fraction_particles"])
     print(f"phi = {phi}: " + ", ".join(f"{n} across: {e:+.2%} (phi by count {c:.4f})"
                                         for n, (e, c) in errors.items()))
-    assert all(abs(e) <= 0.04 for e, _ in errors.values())
+    verdict = judge_runs("cylinders", f"phi{phi:g}".replace(".", "") + "_convergence", *(r.out for r in runs))
+    assert verdict.passed, verdict

@@ -19,9 +19,10 @@ from solver.cases import taylor_green as tg
 from solver.config import resolve
 from solver.physics.eos import pressure_of
 from solver.setup import lattice_mass
+from solver.validation.runner import judge_runs
 
-TARGET_MAX_SPEED = 0.01  # at every output time, 50 x 50
-TARGET_L1 = 0.015        # at t = 2 L/U, 50 x 50
+# The targets are the case's declared checks (``VALIDATION`` in solver/cases/taylor_green.py, what
+# `wcsph validate` judges).
 
 
 def layout_of(**overrides):
@@ -173,19 +174,21 @@ def test_default_set_up_meets_the_target(run):
     assert figures["l1_speed_error"] == pytest.approx(l1)
     print(f"taylor_green 50 x 50: max-speed error worst {worst:.2%}, at t = 2 L/U {last:.2%}, "
           f"L1 at t = 2 L/U {l1:.2%}, decay-rate ratio {figures['decay_rate_ratio']:.4f}")
-    assert worst <= TARGET_MAX_SPEED, f"max-speed error {worst:.2%} > 1 % at some output time"
-    assert l1 <= TARGET_L1, f"L1 speed error {l1:.2%} > 1.5 % at t = 2 L/U"
-    assert abs(figures["decay_rate_ratio"] - 1.0) <= 0.02
+    for name in ("re100_50_max_speed", "re100_50_l1", "re100_50_decay_rate"):  # decay rate within 2 %
+        verdict = judge_runs("taylor_green", name, r.out)
+        assert verdict.passed, (name, verdict)
     # no mean-pressure drift (the plain continuity equation's 12 Pa; the exact mean is 0)
     assert abs(last_mean_pressure(r.out)) < 1.0
 
 
 @pytest.mark.slow
 def test_errors_fall_with_resolution(run):
-    coarse = errors_of(run("taylor_green"))
-    fine = errors_of(run("taylor_green", resolution=100))
+    runs = run("taylor_green"), run("taylor_green", resolution=100)
+    coarse, fine = (errors_of(r) for r in runs)
     orders = [math.log(c / f) / math.log(2.0) for c, f in zip(coarse, fine)]
     print("taylor_green 50 -> 100: max-speed worst {:.2%} -> {:.2%}, at t = 2 {:.2%} -> {:.2%}, "
           "L1 {:.2%} -> {:.2%}; observed orders {:.2f}, {:.2f}, {:.2f}".format(
               coarse[0], fine[0], coarse[1], fine[1], coarse[2], fine[2], *orders))
-    assert fine[0] < coarse[0] and fine[2] < coarse[2]
+    for name in ("re100_50_to_100_max_speed", "re100_50_to_100_l1"):  # worst max-speed and L1 fall
+        verdict = judge_runs("taylor_green", name, *(r.out for r in runs))
+        assert verdict.passed, (name, verdict)
