@@ -127,29 +127,31 @@ def validate(checks, out, default_ranks=1, runner=run_subprocess, say=print, qui
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs = plan(checks, default_ranks)
-    outputs = {}
-    say(f"wcsph validate: {len(checks)} checks, {len(runs)} runs, into {out}/")
+    keys = [[run_key(c, s, default_ranks) for s in c.setups] for c in checks]
+    outputs, verdicts = {}, {}
+    say(f"wcsph validate: {_count(len(checks), 'check')}, {_count(len(runs), 'run')}, into {out}/")
     for i, (key, name) in enumerate(runs.items(), 1):
-        case, overrides, ranks = key
-        setup = Setup(overrides, ranks)
-        say(f"[{i}/{len(runs)}] {case} ({setup.describe()}, {ranks} rank{'s' * (ranks > 1)}): running")
-        result = runner(case, setup, ranks, out / "runs" / name)
-        outputs[key] = result
-        state = "ok" if result.succeeded else f"FAILED (exit {result.returncode}) {result.message}"
-        say(f"[{i}/{len(runs)}] {case}: {state}, {result.wall_seconds:.0f} s")
-        for c in checks:  # every check whose runs are all done is judged now
-            keys = [run_key(c, s, default_ranks) for s in c.setups]
-            if key in keys and all(k in outputs for k in keys):
-                say(f"    {c.case}/{c.name}: " + _line(c, evaluate(c, [outputs[k] for k in keys])))
-    rows = []
-    for c in checks:
-        keys = [run_key(c, s, default_ranks) for s in c.setups]
-        rows.append(report.row(c, evaluate(c, [outputs[k] for k in keys]), [outputs[k] for k in keys],
-                               [k[2] for k in keys], out))
+        outputs[key] = _run_one(f"[{i}/{len(runs)}]", key, out / "runs" / name, runner, say)
+        for j, c in enumerate(checks):  # a check is judged as soon as its last run is done
+            if key in keys[j] and all(k in outputs for k in keys[j]):
+                verdicts[j] = evaluate(c, [outputs[k] for k in keys[j]])
+                say(f"    {c.case}/{c.name}: " + _line(c, verdicts[j]))
+    rows = [report.row(c, verdicts[j], [outputs[k] for k in keys[j]], [k[2] for k in keys[j]], out)
+            for j, c in enumerate(checks)]
     report.write(rows, out, quick, command, time.monotonic() - start)
     passed = sum(r["passed"] for r in rows)
     say(f"wcsph validate: {passed} of {len(rows)} checks pass; report in {out / 'report.md'}")
     return rows
+
+
+def _run_one(tag, key, out, runner, say) -> RunOutput:
+    case, overrides, ranks = key
+    setup = Setup(overrides, ranks)
+    say(f"{tag} {case} ({setup.describe()}, {_count(ranks, 'rank')}): running")
+    result = runner(case, setup, ranks, out)
+    state = "ok" if result.succeeded else f"FAILED (exit {result.returncode}) {result.message}"
+    say(f"{tag} {case}: {state}, {result.wall_seconds:.0f} s")
+    return result
 
 
 def _line(c, verdict) -> str:
@@ -183,3 +185,7 @@ def judge_runs(case: str, name: str, *outs) -> Verdict:
         if wrong:
             raise ValueError(f"{case}/{name}: the run's parameters differ from the set-up: {wrong}")
     return evaluate(c, outputs)
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'s' * (n != 1)}"

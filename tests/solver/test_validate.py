@@ -165,9 +165,9 @@ def test_unknown_case_and_a_case_without_checks_are_refused(stub_case, tmp_path,
         runner.selected_checks([stub_case, bare])
 
 
-def wcsph(*args, env=None):
+def wcsph(*args, env=None, timeout=300):
     return subprocess.run([sys.executable, "-m", "wcsph", *args], capture_output=True, text=True,
-                          timeout=300, cwd=REPO, env={**os.environ, **(env or {})})
+                          timeout=timeout, cwd=REPO, env={**os.environ, **(env or {})})
 
 
 def test_command_line_refuses_an_unknown_case():
@@ -227,7 +227,7 @@ def test_the_quick_set_covers_every_builtin_case():
 @pytest.mark.slow
 def test_quick_set_end_to_end(tmp_path):
     out = tmp_path / "validation"
-    res = wcsph("validate", "--quick", "--out", str(out))
+    res = wcsph("validate", "--quick", "--out", str(out), timeout=1800)  # ~2 min idle, more when busy
     print(res.stdout)
     assert res.returncode == 0, res.stdout + res.stderr
     doc = json.loads((out / "report.json").read_text())
