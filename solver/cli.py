@@ -59,6 +59,8 @@ def register_validate(sub):
     val.add_argument("--out", default="out/validation", help="report folder (default: out/validation)")
     val.add_argument("--case", action="extend", nargs="+", default=[], metavar="NAME",
                      help="only these cases' checks (default: every registered case)")
+    val.add_argument("--check", action="extend", nargs="+", default=[], metavar="NAME",
+                     help="only these checks (NAME or CASE/NAME; see --list)")
     val.add_argument("--ranks", type=int, default=1,
                      help="MPI ranks of each run whose check does not fix its own (default 1)")
     val.add_argument("--list", action="store_true", help="list the selected checks, run nothing")
@@ -162,14 +164,15 @@ def cmd_validate(args):
 
     if args.ranks < 1:
         raise ParameterError("ranks", args.ranks, "an integer >= 1", "out of range:")
-    checks = selected_checks(args.case, args.quick)
+    checks = selected_checks(args.case, args.quick, args.check)
     if args.list:
         for c in checks:
             print(f"{c.case}/{c.name}{' [quick]' * c.quick}: {c.describe_setups()}; {c.figure_doc} "
                   f"{c.target.describe()} against {c.reference} ({c.source})")
         return 0
     command = "wcsph validate" + " --quick" * args.quick + \
-        "".join(f" --case {n}" for n in args.case) + f" --ranks {args.ranks}" * (args.ranks > 1)
+        "".join(f" --case {n}" for n in args.case) + "".join(f" --check {n}" for n in args.check) + \
+        f" --ranks {args.ranks}" * (args.ranks > 1)
     try:
         rows = validate(checks, args.out, args.ranks, say=lambda line: print(line, flush=True),
                         quick=args.quick, command=command)

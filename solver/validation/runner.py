@@ -17,10 +17,11 @@ from solver.errors import ParameterError
 from solver.validation.checks import RunOutput, Setup, Verdict, format_value, judge
 
 
-def selected_checks(case_names=None, quick=False) -> list:
-    """The checks of the named cases (all registered cases when None), the quick ones with ``quick``.
+def selected_checks(case_names=None, quick=False, check_names=None) -> list:
+    """The checks of the named cases (all registered cases when None), the quick ones with ``quick``,
+    those named in ``check_names`` (NAME or CASE/NAME) when given.
 
-    Raises ParameterError for a name that is not a case, or a case that declares no checks."""
+    Raises ParameterError for a name that is not a case or not a check, or a case without checks."""
     from solver.cases.registry import all_cases, get_case, names
 
     if not case_names:
@@ -37,6 +38,13 @@ def selected_checks(case_names=None, quick=False) -> list:
             raise ParameterError("case", empty[0], "a case with checks: " + ", ".join(with_checks),
                                  "declares no validation checks:")
     checks = [c for case in cases for c in case.validation() if c.quick or not quick]
+    if check_names:
+        known = {n for c in checks for n in (c.name, f"{c.case}/{c.name}")}
+        unknown = [n for n in check_names if n not in known]
+        if unknown:
+            raise ParameterError("check", unknown[0], "one of " + ", ".join(
+                f"{c.case}/{c.name}" for c in checks), "no such check among those selected:")
+        checks = [c for c in checks if {c.name, f"{c.case}/{c.name}"} & set(check_names)]
     if not checks:
         raise ParameterError("case", ",".join(case_names or []) or "all", "cases with quick checks",
                              "no checks selected:")

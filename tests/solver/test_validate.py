@@ -154,6 +154,13 @@ def test_quick_selects_the_quick_checks(stub_case):
     assert [c.name for c in runner.selected_checks([stub_case], quick=True)] == ["passes"]
 
 
+def test_checks_selected_by_name(stub_case):
+    chosen = runner.selected_checks([stub_case], check_names=["fails", f"{stub_case}/falls"])
+    assert [c.name for c in chosen] == ["fails", "falls"]
+    with pytest.raises(ParameterError, match="'check'.*no such check.*'nope'"):
+        runner.selected_checks([stub_case], check_names=["nope"])
+
+
 def test_unknown_case_and_a_case_without_checks_are_refused(stub_case, tmp_path, monkeypatch):
     with pytest.raises(ParameterError, match="unknown case 'nope'.*one of cavity"):
         runner.selected_checks(["nope"])
