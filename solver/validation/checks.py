@@ -64,7 +64,7 @@ class Setup:
 class Check:
     """One row of the report. ``figure(*runs)`` gets one :class:`RunOutput` per set-up and returns a
     number, a pair, or (``every`` / ``falls``) a list of them. ``plots``: the PNG names of the
-    runs' output that belong to the check (copied into the report as CHECK-NAME.png)."""
+    runs' output that belong to the check (copied into the report as figures/CASE-CHECK-NAME.png)."""
 
     name: str
     setups: tuple
@@ -96,8 +96,9 @@ def _show(value) -> str:
 
 
 def declare(name, figure, figure_doc, reference, source, target, setup=None, setups=None, ranks=None,
-          quick=False, plots=()):
-    """A Check from plain values: ``setup`` (one dict of overrides) or ``setups`` (several)."""
+            quick=False, plots=()):
+    """A Check from plain values: ``setup`` (one dict of overrides) or ``setups`` (several); ``ranks``
+    fixes the rank count of its runs (None: `wcsph validate --ranks`)."""
     dicts = setups if setups is not None else [setup or {}]
     return Check(name, tuple(Setup.of(d, ranks) for d in dicts), figure, figure_doc, reference, source,
                  target, quick, tuple(plots))
