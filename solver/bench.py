@@ -38,19 +38,46 @@ def measure(resolution, steps, **overrides):
     n = model.n_own
     return {"particles": n, "steps": sim.step, "jit_seconds": sim.jit_seconds,
             "loop_seconds": sim.wall_seconds, "particle_steps_per_second": n * sim.step / sim.wall_seconds,
-            "peak_bytes_per_particle": peak / n}
+            "peak_bytes_per_particle": peak / n, **sim.phases()}
+
+
+# the numerics that become every case's default (issue 9): renormalised continuity, delta+ shift
+# C = 1, Antuono's density diffusion
+NEW_NUMERICS = {"continuity_form": "renormalised", "shifting_form": "delta_plus", "shifting": 1.0,
+                "density_diffusion": "antuono"}
+
+
+def print_phases(r):
+    """The loop's time per phase, the fixed cost per step and a rebuild against a force pass."""
+    loop = r["loop_seconds"]
+    for phase, sec in r["phase_seconds"].items():
+        if sec > 0.0:
+            calls = r["phase_calls"][phase]
+            print(f"    {phase:<22}{sec:7.3f} s {sec / loop:6.1%}" + (f"  ({calls} calls)" if calls else ""))
+    if r["fixed_seconds_per_step"] is not None:
+        print(f"  fixed cost per step       {r['fixed_seconds_per_step'] * 1e3:.3f} ms "
+              "(loop minus pair passes, rebuilds and output)")
+    if r["force_evaluation_seconds"]:
+        print(f"  one force evaluation      {r['force_evaluation_seconds'] * 1e3:.2f} ms")
+    if r["rebuild_over_force_evaluation"]:
+        print(f"  one rebuild               {r['rebuild_seconds'] * 1e3:.2f} ms = "
+              f"{r['rebuild_over_force_evaluation']:.2f} force evaluations")
 
 
 def main(steps=100, resolution=200):
     start = time.perf_counter()
-    r = measure(resolution, steps)
-    print(f"{BENCH_CASE} resolution={resolution}, wendland_c2, h=1.414 dx, one process")
-    print(f"  particles                 {r['particles']}")
-    print(f"  steps                     {r['steps']}")
-    print(f"  JIT / cache load          {r['jit_seconds']:.2f} s")
-    print(f"  loop                      {r['loop_seconds']:.2f} s")
-    print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M")
-    print(f"  peak memory               {r['peak_bytes_per_particle']:.0f} bytes per particle")
+    for label, overrides in (("the issue's numerics", {}), ("the new default numerics", NEW_NUMERICS)):
+        r = measure(resolution, steps, **overrides)
+        print(f"{BENCH_CASE} resolution={resolution}, wendland_c2, h=1.414 dx, one process, {label}"
+              + "".join(f" {k}={v}" for k, v in overrides.items()))
+        print(f"  particles                 {r['particles']}")
+        print(f"  steps                     {r['steps']}")
+        print(f"  JIT / cache load          {r['jit_seconds']:.2f} s")
+        print(f"  loop                      {r['loop_seconds']:.2f} s")
+        print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M")
+        print(f"  peak memory               {r['peak_bytes_per_particle']:.0f} bytes per particle")
+        print("  time per phase")
+        print_phases(r)
     print(f"  total                     {time.perf_counter() - start:.1f} s")
     return 0
 

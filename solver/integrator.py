@@ -13,6 +13,8 @@ positions and evolve density only. The step size comes from the rates at the sta
 import numpy as np
 from numba import njit
 
+from solver.phases import clock
+
 
 @njit(cache=True, error_model="numpy")
 def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0):
@@ -57,26 +59,41 @@ class Midpoint:
     def restore(self, state):
         self.steps, self.since_shift = int(state["steps"]), float(state["since_shift"])
 
+    def warm_up(self):
+        """Compile the predictor and corrector (on no rows: the state is left as it is)."""
+        m = self.model
+        x0, v0, rho0 = np.empty((0, m.p.dim)), np.empty((0, m.p.dim)), np.empty(0)
+        predict(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0)
+        correct(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0)
+
     def step(self, dt_max):
         """Advance one step of at most ``dt_max``; returns the dt taken."""
         m = self.model
-        m.maybe_rebuild()
-        n = m.n_own
-        p = m.p
+        m.maybe_rebuild()  # times itself
+        n, p, timer = m.n_own, m.p, m.timer
         max_mu, max_acc = m.evaluate()
+        t = clock()
         h_min = float(p.h[:n].min()) if n else np.inf
         if m.scheme.variable_h:  # otherwise h = h0 on every rank; the other limits reduce exactly
+            t = timer.lap("integrator", t)
             h_min = m.halo.min(h_min)
-        dt = m.halo.min(min(m.scheme.time_step(max_mu, max_acc, h_min), dt_max))
+            t = timer.lap("reductions", t)
+        dt = min(m.scheme.time_step(max_mu, max_acc, h_min), dt_max)
+        t = timer.lap("integrator", t)
+        dt = m.halo.min(dt)
+        t = timer.lap("reductions", t)
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0)
         self.steps += 1
         shifting = m.scheme.shifting > 0.0 and self.steps % SHIFT_EVERY == 0
+        timer.lap("integrator", t)
         m.evaluate(shift_sums=shifting)
+        t = clock()
         correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0)
         self.since_shift += dt
+        timer.lap("integrator", t)
         if shifting:
-            m.apply_shift(self.since_shift)
+            m.apply_shift(self.since_shift)  # times itself
             self.since_shift = 0.0
         return dt

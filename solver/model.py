@@ -11,6 +11,7 @@ import numpy as np
 from solver import rates
 from solver.halo import ALL_FIELDS
 from solver.neighbours import Grid, max_displacement
+from solver.phases import PhaseTimer, clock
 from solver.particles import FLUID, Particles
 from solver.physics import shifting
 from solver.scheme import (DELTA_PLUS, SHIFT_DENSITY_ALE, SHIFT_DENSITY_GRADIENT,
@@ -27,6 +28,7 @@ class Model:
         self.halo = halo
         self.n_own = len(particles)
         self.p = particles
+        self.timer = PhaseTimer()  # seconds per phase of the loop (solver/phases.py)
         self.grid = Grid(np.array(domain.lower) - scheme.radius, np.array(domain.upper) + scheme.radius,
                          scheme.radius)
         self.rebuild()
@@ -35,10 +37,11 @@ class Model:
     def rebuild(self):
         """Wrap periodic positions, migrate to the owners, store owned rows in cell order, refresh
         the halo, relist."""
+        t = clock()
         own = self.owned()
         self.p = None  # let the old rows go before the new ones are built (peak memory)
         self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
-        self.renorm_sums = self.renorm = None
+        self.renorm_sums = self.renorm = self.pair_q = None
         for d in range(self.domain.dim):  # wrap into the period [lower, upper) of a periodic axis
             L = self.domain.period(d)
             if L is not None:
@@ -53,19 +56,23 @@ class Model:
         self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
         self.v_visc = np.zeros_like(self.p.x)
         self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)
+        t = self.timer.lap("rebuild", t)
         (self.nbr_start, self.nbr), (self.order, self.hstart, self.hnbr) = self.grid.lists(
             self.p.x, self.p.id, self.p.kind, self.n_own, self.scheme.radius, self.scheme.summation)
+        t = self.timer.lap("neighbour_lists", t)
         self.x_built = self.p.x[:self.n_own].copy()
         self.agreed_displacement = None
         # rates of every row: pair loops add to halo rows too; only owned rows are used
         self.acc = np.zeros((len(self.p), self.p.dim))
         self.drho = np.zeros(len(self.p))
+        self.pair_q = np.empty((len(self.p), rates.PACKED))  # the pair pass's packed rows
         rows = len(self.p) if self.scheme.shifting > 0.0 else 0
         self.shift_grad = np.zeros((rows, shifting.COLUMNS))
         rows = len(self.p) if self.scheme.needs_renormalisation else 0
         self.renorm_sums = np.zeros((rows, rates.RENORM))
         self.renorm = np.zeros((rows, rates.RENORM))  # L and <grad rho>^L of every row
         self.fluid = self.p.kind[:self.n_own] == FLUID
+        self.timer.lap("rebuild", t)
 
     def max_displacement(self):
         return max_displacement(self.p.x, self.x_built, self.n_own)
@@ -76,7 +83,9 @@ class Model:
         positions) saves a reduction per step; without one it is reduced here."""
         moved = self.agreed_displacement
         if moved is None:
+            t = clock()
             moved = self.halo.max(self.max_displacement())
+            self.timer.lap("reductions", t)
         self.agreed_displacement = None
         if moved > 0.5 * self.scheme.skin:
             self.rebuild()
@@ -102,6 +111,7 @@ class Model:
         delta+), from the sums that the last ``evaluate(shift_sums=True)`` accumulated; the
         velocity corrected to first order and, with ``shift_density``, the density too."""
         sch, n, p = self.scheme, self.n_own, self.p
+        t = clock()
         dr = np.zeros((len(p), p.dim))
         dv = np.empty((n, p.dim))
         drho = np.zeros(len(p))
@@ -126,6 +136,7 @@ class Model:
         p.v[:n] += dv
         if sch.shift_density != SHIFT_DENSITY_NONE:
             p.rho[:n] += drho[:n]
+        self.timer.lap("shifting", t)
 
     def checkpoint_arrays(self):
         """Every particle field and the positions at the last list build, rows sorted by id, on

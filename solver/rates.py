@@ -12,6 +12,8 @@ density diffusion (the matrix L and the renormalised density gradient).
 
 Pairs beyond the support 2 h_ab, with h_ab = (h_a + h_b)/2, are skipped (they would add exactly 0).
 """
+from functools import lru_cache
+
 import numpy as np
 from numba import njit
 
@@ -23,6 +25,7 @@ from solver.physics.eos import sound_speed
 from solver.physics.momentum import p_over_rho2
 from solver.physics.viscosity import monaghan_pi, morris_factor, mu_ab
 from solver.physics.walls import repulsive_factor
+from solver.rounding import fused, rounded
 
 PACKED = 10  # x, y, vx, vy, viscous-term vx, vy, P/rho^2, m, rho, h
 # Fused multiply-adds and reciprocals, but no reassociation: sums keep their order, so results stay
@@ -55,56 +58,77 @@ def summation_density(x, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, supp
 RENORM = 5  # per row: L_xx, L_xy, L_yy (renormalisation.py), <grad rho>^L (2, density_diffusion.py)
 
 
-@njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
 def renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
                     repulsive, with_gradient, sums, out):
     """The renormalisation matrix L of every owned fluid row and (``with_gradient``) Antuono et
     al.'s renormalised density gradient <grad rho>^L = L sum_b (rho_b - rho_a) grad_a W_ab V_b,
     over the pairs of a fluid row with fluid and dynamic-wall rows, visiting each pair once in the
     global order of the half lists (so it is bitwise the same on any number of ranks). Wall rows
-    get L = identity and a zero gradient. ``out``: RENORM columns per row; ``sums``: as many."""
-    n_all = x.shape[0]
-    for j in range(n_all):
-        for c in range(RENORM):
-            sums[j, c] = 0.0
-    for a in range(n_all):
-        i = np.uint32(order[a])
-        fluid_i = kind[i] == 0
-        vol_i = m[i] / rho[i]
-        for k in range(hstart[a], hstart[a + 1]):
-            j = np.uint32(hnbr[k])
-            fluid_j = kind[j] == 0
-            if repulsive and not (fluid_i and fluid_j):
+    get L = identity and a zero gradient. ``out``: RENORM columns per row; ``sums``: as many.
+    Compiled once per (kernel, repulsive, with_gradient, constant h) (``renormalisation_pass``)."""
+    fn = renormalisation_pass(kernel, bool(repulsive), bool(with_gradient), bool(constant(h)))
+    fn(x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out)
+
+
+@lru_cache(maxsize=None)
+def renormalisation_pass(kernel, repulsive, with_gradient, const_h):
+    """``renormalisation`` for one combination of options (closure constants, as ``pair_pass``).
+    With a constant h, h_ab = (h_a + h_b)/2 = h exactly, so its fixed factors are the same numbers."""
+
+    @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
+    def pass_(x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out):
+        n_all = x.shape[0]
+        for j in range(n_all):
+            for c in range(RENORM):
+                sums[j, c] = 0.0
+        h_const = h[0] if n_all else 1.0
+        rs_const = support * h_const
+        inv_h_const = 1.0 / h_const
+        for a in range(n_all):
+            i = np.uint32(order[a])
+            fluid_i = kind[i] == 0
+            vol_i = m[i] / rho[i]
+            for k in range(hstart[a], hstart[a + 1]):
+                j = np.uint32(hnbr[k])
+                fluid_j = kind[j] == 0
+                if repulsive and not (fluid_i and fluid_j):
+                    continue
+                dx = x[i, 0] - x[j, 0]
+                dy = x[i, 1] - x[j, 1]
+                r2 = dx * dx + dy * dy
+                if const_h:
+                    rs = rs_const
+                    inv_h = inv_h_const
+                else:
+                    hij = 0.5 * (h[i] + h[j])
+                    rs = support * hij
+                    inv_h = 1.0 / hij
+                if r2 >= rs * rs or r2 == 0.0:
+                    continue
+                f = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
+                gx = f * dx
+                gy = f * dy
+                vol_j = m[j] / rho[j]
+                renormalisation_terms.accumulate(sums, i, j, dx, dy, gx, gy, vol_i, vol_j)
+                if with_gradient:
+                    density_diffusion.accumulate_gradient(sums, 3, i, j, gx, gy, vol_i, vol_j,
+                                                          rho[i], rho[j])
+        for i in range(n_own):
+            if kind[i] != 0:
+                out[i, 0] = 1.0
+                out[i, 1] = 0.0
+                out[i, 2] = 1.0
+                out[i, 3] = 0.0
+                out[i, 4] = 0.0
                 continue
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            r2 = dx * dx + dy * dy
-            hij = 0.5 * (h[i] + h[j])
-            rs = support * hij
-            if r2 >= rs * rs or r2 == 0.0:
-                continue
-            inv_h = 1.0 / hij
-            f = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
-            gx = f * dx
-            gy = f * dy
-            vol_j = m[j] / rho[j]
-            renormalisation_terms.accumulate(sums, i, j, dx, dy, gx, gy, vol_i, vol_j)
-            if with_gradient:
-                density_diffusion.accumulate_gradient(sums, 3, i, j, gx, gy, vol_i, vol_j,
-                                                      rho[i], rho[j])
-    for i in range(n_own):
-        if kind[i] != 0:
-            out[i, 0] = 1.0
-            out[i, 1] = 0.0
-            out[i, 2] = 1.0
-            out[i, 3] = 0.0
-            out[i, 4] = 0.0
-            continue
-        lxx, lxy, lyy = renormalisation_terms.invert(sums[i, 0], sums[i, 1], sums[i, 2])
-        out[i, 0] = lxx
-        out[i, 1] = lxy
-        out[i, 2] = lyy
-        out[i, 3], out[i, 4] = renormalisation_terms.apply(lxx, lxy, lyy, sums[i, 3], sums[i, 4])
+            lxx, lxy, lyy = renormalisation_terms.invert(sums[i, 0], sums[i, 1], sums[i, 2])
+            out[i, 0] = lxx
+            out[i, 1] = lxy
+            out[i, 2] = lyy
+            out[i, 3], out[i, 4] = renormalisation_terms.apply(lxx, lxy, lyy, sums[i, 3],
+                                                               sums[i, 4])
+
+    return pass_
 
 
 @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
@@ -141,11 +165,10 @@ def shift_density_change(x, rho, m, h, kind, order, hstart, hnbr, dr, kernel, s,
             out[j] += m[i] * lag - vol_i * div
 
 
-@njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
 def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
            kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
            repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, with_shift, vol0, shift_grad,
-           diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised):
+           diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None):
     """Accelerations and density rates of every row, visiting each pair once (half lists).
 
     ``diffusion``: density_diffusion.NONE | MOLTENI | ANTUONO, with ``diff_coeff`` = delta c0;
@@ -153,175 +176,206 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     ANTUONO and ``renormalised`` read ``renorm`` (``renormalisation``; halo rows refreshed).
     ``shift_form``: 0 Skillen, 1 delta+ (physics/shifting.py; ``dx0``: the lattice spacing for
     W(dx)); ``shift_density``: also accumulate grad rho for the shift's density correction.
+    ``q``: a (rows, PACKED) work array (allocated here if None).
+
+    The pair loop is compiled once per combination of the options that select terms
+    (``pair_pass``), so each combination runs branch-free; ``dim`` is not used (2D only).
+    Returns (max |mu_ab| over fluid pairs, max |a| over owned fluid particles) for the step limits.
+    """
+    if q is None or q.shape[0] < x.shape[0]:
+        q = np.empty((x.shape[0], PACKED))
+    fn = pair_pass(kernel, bool(constant(h)), bool(laminar), bool(artificial), bool(repulsive),
+                   int(diffusion), bool(renormalised), bool(with_shift), int(shift_form),
+                   bool(shift_density))
+    return fn(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
+              c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
+              renorm, dx0, q)
+
+
+@njit(cache=True)
+def constant(h):
+    """Whether every row has the same smoothing length (the pair loop's fast path)."""
+    for j in range(h.shape[0]):
+        if h[j] != h[0]:
+            return False
+    return True
+
+
+@lru_cache(maxsize=None)
+def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renormalised,
+              with_shift, shift_form, shift_density):
+    """The fused pair pass for one combination of options, compiled (or loaded from numba's
+    cache) on first use only: the options are closure constants, so the compiler drops the
+    branches of the terms that are off. Each pair's sums keep the order and the expressions of
+    the generic loop, so results are bitwise those of one loop with run-time flags.
 
     A pair's shared factors are computed once and added to both particles with the masses swapped
     (the momentum and continuity terms are antisymmetric, resp. symmetric, in a and b), in the global
-    order of ``neighbours.build_half_lists``. Only owned rows' rates are complete.
-    Returns (max |mu_ab| over fluid pairs, max |a| over owned fluid particles) for the step limits.
-    """
-    n_all = x.shape[0]
-    # What the pair loop reads of a neighbour, one row per particle: two cache lines, not ten.
-    q = np.empty((n_all, PACKED))
-    for j in range(n_all):
-        q[j, 0] = x[j, 0]
-        q[j, 1] = x[j, 1]
-        q[j, 2] = v[j, 0]
-        q[j, 3] = v[j, 1]
-        q[j, 4] = v_visc[j, 0]
-        q[j, 5] = v_visc[j, 1]
-        q[j, 6] = p_over_rho2(p[j], rho[j])
-        q[j, 7] = m[j]
-        q[j, 8] = rho[j]
-        q[j, 9] = h[j]
-        out_acc[j, 0] = 0.0
-        out_acc[j, 1] = 0.0
-        out_drho[j] = 0.0
-    if with_shift:
-        shift_grad[:] = 0.0
-        w0 = s * w_q(kernel, 0.0)
+    order of ``neighbours.build_half_lists``. Only owned rows' rates are complete."""
+
+    @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
+    def pass_(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
+              c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
+              renorm, dx0, q):
+        n_all = x.shape[0]
+        # What the pair loop reads of a neighbour, one row per particle: two cache lines, not ten.
         for j in range(n_all):
-            shift_grad[j, 2] = vol0 * w0 / (h[j] * h[j])
-    h_const = h[0] if n_all else 1.0  # constant h (the usual case): h_ab, 2 h_ab, 1/h_ab fixed
-    const_h = True
-    for j in range(n_all):
-        if h[j] != h_const:
-            const_h = False
-            break
-    rs2_const = (support * h_const) ** 2
-    inv_h_const = 1.0 / h_const
-    max_mu = 0.0
-    for a in range(n_all):
-        i = np.uint32(order[a])
-        fluid_i = kind[i] == 0
-        xi = q[i, 0]
-        yi = q[i, 1]
-        vxi = q[i, 2]
-        vyi = q[i, 3]
-        wxi = q[i, 4]
-        wyi = q[i, 5]
-        pri = q[i, 6]
-        mi = q[i, 7]
-        rhoi = q[i, 8]
-        hi = q[i, 9]
-        ci = sound_speed(rhoi, rho0, c0)
-        ax = 0.0
-        ay = 0.0
-        dr = 0.0
-        for k in range(hstart[a], hstart[a + 1]):
-            j = np.uint32(hnbr[k])  # unsigned: no negative-index wraparound test per access
-            fluid_j = kind[j] == 0
-            if not fluid_i and not fluid_j:
-                continue  # wall-wall pairs add nothing
-            dx = xi - q[j, 0]
-            dy = yi - q[j, 1]
-            r2 = dx * dx + dy * dy
-            if const_h:
-                hij = h_const
-                if r2 >= rs2_const or r2 == 0.0:
-                    continue
-                inv_h = inv_h_const
-            else:
-                hij = 0.5 * (hi + q[j, 9])
-                rs = support * hij
-                if r2 >= rs * rs or r2 == 0.0:
-                    continue
-                inv_h = 1.0 / hij
-            qij = r2 ** 0.5 * inv_h
-            sh2 = s * inv_h * inv_h
-            f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
-            gx = f * dx  # grad_i W_ij; grad_j W_ji = -(gx, gy)
-            gy = f * dy
-            inv_r2 = 1.0 / (r2 + 0.01 * hij * hij)
-            mj = q[j, 7]
-            rhoj = q[j, 8]
-            ex = 0.0  # acceleration of i per unit m_j; j gets -(ex, ey) per unit m_i
-            ey = 0.0
-            if repulsive and not (fluid_i and fluid_j):
-                # fluid against a repulsive wall: only the wall force and viscosity, on the fluid side
-                fr = repulsive_factor(rep_d, rep_r0, r2)
-                if with_shift:  # a single wall row does not complete the kernel: do not shift
-                    shift_grad[i, 7] = 1.0
-                    shift_grad[j, 7] = 1.0
+            q[j, 0] = x[j, 0]
+            q[j, 1] = x[j, 1]
+            q[j, 2] = v[j, 0]
+            q[j, 3] = v[j, 1]
+            q[j, 4] = v_visc[j, 0]
+            q[j, 5] = v_visc[j, 1]
+            q[j, 6] = p_over_rho2(p[j], rho[j])
+            q[j, 7] = m[j]
+            q[j, 8] = rho[j]
+            q[j, 9] = h[j]
+            out_acc[j, 0] = 0.0
+            out_acc[j, 1] = 0.0
+            out_drho[j] = 0.0
+        if with_shift:
+            shift_grad[:] = 0.0
+            w0 = s * w_q(kernel, 0.0)
+            for j in range(n_all):
+                shift_grad[j, 2] = vol0 * w0 / (h[j] * h[j])
+        h_const = h[0] if n_all else 1.0  # constant h (the usual case): h_ab, 2 h_ab, 1/h_ab fixed
+        rs2_const = (support * h_const) ** 2
+        inv_h_const = 1.0 / h_const
+        max_mu = 0.0
+        for a in range(n_all):
+            i = np.uint32(order[a])
+            fluid_i = kind[i] == 0
+            xi = q[i, 0]
+            yi = q[i, 1]
+            vxi = q[i, 2]
+            vyi = q[i, 3]
+            wxi = q[i, 4]
+            wyi = q[i, 5]
+            pri = q[i, 6]
+            mi = q[i, 7]
+            rhoi = q[i, 8]
+            hi = q[i, 9]
+            ci = sound_speed(rhoi, rho0, c0)
+            ax = 0.0
+            ay = 0.0
+            dr = 0.0
+            for k in range(hstart[a], hstart[a + 1]):
+                j = np.uint32(hnbr[k])  # unsigned: no negative-index wraparound test per access
+                fluid_j = kind[j] == 0
+                if not fluid_i and not fluid_j:
+                    continue  # wall-wall pairs add nothing
+                dx = xi - q[j, 0]
+                dy = yi - q[j, 1]
+                r2 = dx * dx + dy * dy
+                if const_h:
+                    hij = h_const
+                    if r2 >= rs2_const or r2 == 0.0:
+                        continue
+                    inv_h = inv_h_const
+                else:
+                    hij = 0.5 * (hi + q[j, 9])
+                    rs = support * hij
+                    if r2 >= rs * rs or r2 == 0.0:
+                        continue
+                    inv_h = 1.0 / hij
+                qij = r2 ** 0.5 * inv_h
+                sh2 = s * inv_h * inv_h
+                f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
+                gx = f * dx  # grad_i W_ij; grad_j W_ji = -(gx, gy)
+                gy = f * dy
+                inv_r2 = 1.0 / fused(0.01 * hij, hij, r2)  # as the loop with run-time h fused it
+                mj = q[j, 7]
+                rhoj = q[j, 8]
+                ex = 0.0  # acceleration of i per unit m_j; j gets -(ex, ey) per unit m_i
+                ey = 0.0
+                if repulsive and not (fluid_i and fluid_j):
+                    # fluid against a repulsive wall: only the wall force and viscosity, on the fluid side
+                    fr = repulsive_factor(rep_d, rep_r0, r2)
+                    if with_shift:  # a single wall row does not complete the kernel: do not shift
+                        shift_grad[i, 7] = 1.0
+                        shift_grad[j, 7] = 1.0
+                    if fluid_i:
+                        ax += fr * dx
+                        ay += fr * dy
+                    else:
+                        out_acc[j, 0] -= fr * dx
+                        out_acc[j, 1] -= fr * dy
+                else:
+                    vx = vxi - q[j, 2]
+                    vy = vyi - q[j, 3]
+                    # plain: m_b v_ab . grad_a W_ab; renormalised: rho_a V_b v_ab . L_a grad_a W_ab
+                    # (walls have L = identity). One expression for both, with the operands chosen,
+                    # so that the plain form compiles to exactly the arithmetic it always had.
+                    if renormalised:
+                        lix, liy = renormalisation_terms.apply(renorm[i, 0], renorm[i, 1],
+                                                               renorm[i, 2], gx, gy)
+                        ljx, ljy = renormalisation_terms.apply(renorm[j, 0], renorm[j, 1],
+                                                               renorm[j, 2], gx, gy)
+                        wi = renormalised_coefficient(rhoi, mj / rhoj)
+                        wj = renormalised_coefficient(rhoj, mi / rhoi)
+                    else:
+                        lix, liy, ljx, ljy = gx, gy, gx, gy
+                        wi, wj = mj, mi
+                    dr += wi * pair_rate(1.0, vx, vy, lix, liy)
+                    out_drho[j] += wj * pair_rate(1.0, vx, vy, ljx, ljy)
+                    if diffusion != 0 and fluid_i and fluid_j:
+                        psi = rounded(density_diffusion.flux(rhoi, rhoj, f))
+                        if diffusion == density_diffusion.ANTUONO:
+                            psi += density_diffusion.correction(renorm[i, 3], renorm[i, 4],
+                                                                renorm[j, 3], renorm[j, 4], gx, gy)
+                        xd = diff_coeff * hij * psi
+                        dr += xd * (mj / rhoj)
+                        out_drho[j] -= xd * (mi / rhoi)
+                    vdotr = vx * dx + vy * dy
+                    mu = mu_ab(hij, vdotr, inv_r2)
+                    if abs(mu) > max_mu:
+                        max_mu = abs(mu)
+                    bracket = pri + q[j, 6]
+                    if artificial:
+                        cj = sound_speed(rhoj, rho0, c0)
+                        bracket += monaghan_pi(alpha, ci, cj, rhoi, rhoj, mu, vdotr)
+                    ex = rounded(-bracket * gx)  # rounded before the viscous term joins it
+                    ey = rounded(-bracket * gy)
+                if with_shift and not (repulsive and not (fluid_i and fluid_j)):
+                    if shift_form == 0:
+                        shifting.accumulate(shift_grad, i, j, vol0, kernel, qij, sh2, gx, gy, mi / rhoi,
+                                            mj / rhoj, q[j, 4] - wxi, q[j, 5] - wyi)
+                    else:
+                        shifting.accumulate_delta_plus(shift_grad, i, j, vol0, w_q(kernel, qij),
+                                                       rounded(w_q(kernel, dx0 * inv_h)), sh2, gx, gy,
+                                                       mi / rhoi, mj / rhoj, q[j, 4] - wxi,
+                                                       q[j, 5] - wyi)
+                    if shift_density and fluid_i and fluid_j:
+                        shifting.accumulate_density(shift_grad, i, j, gx, gy, mi / rhoi, mj / rhoj,
+                                                    rhoj - rhoi)
+                if laminar:
+                    kv = morris_factor(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
+                    ex += kv * (wxi - q[j, 4])
+                    ey += kv * (wyi - q[j, 5])
                 if fluid_i:
-                    ax += fr * dx
-                    ay += fr * dy
-                else:
-                    out_acc[j, 0] -= fr * dx
-                    out_acc[j, 1] -= fr * dy
-            else:
-                vx = vxi - q[j, 2]
-                vy = vyi - q[j, 3]
-                # plain: m_b v_ab . grad_a W_ab; renormalised: rho_a V_b v_ab . L_a grad_a W_ab
-                # (walls have L = identity). One expression for both, with the operands chosen,
-                # so that the plain form compiles to exactly the arithmetic it always had.
-                if renormalised:
-                    lix, liy = renormalisation_terms.apply(renorm[i, 0], renorm[i, 1],
-                                                           renorm[i, 2], gx, gy)
-                    ljx, ljy = renormalisation_terms.apply(renorm[j, 0], renorm[j, 1],
-                                                           renorm[j, 2], gx, gy)
-                    wi = renormalised_coefficient(rhoi, mj / rhoj)
-                    wj = renormalised_coefficient(rhoj, mi / rhoi)
-                else:
-                    lix, liy, ljx, ljy = gx, gy, gx, gy
-                    wi, wj = mj, mi
-                dr += wi * pair_rate(1.0, vx, vy, lix, liy)
-                out_drho[j] += wj * pair_rate(1.0, vx, vy, ljx, ljy)
-                if diffusion != 0 and fluid_i and fluid_j:
-                    psi = density_diffusion.flux(rhoi, rhoj, f)
-                    if diffusion == density_diffusion.ANTUONO:
-                        psi += density_diffusion.correction(renorm[i, 3], renorm[i, 4],
-                                                            renorm[j, 3], renorm[j, 4], gx, gy)
-                    xd = diff_coeff * hij * psi
-                    dr += xd * (mj / rhoj)
-                    out_drho[j] -= xd * (mi / rhoi)
-                vdotr = vx * dx + vy * dy
-                mu = mu_ab(hij, vdotr, inv_r2)
-                if abs(mu) > max_mu:
-                    max_mu = abs(mu)
-                bracket = pri + q[j, 6]
-                if artificial:
-                    cj = sound_speed(rhoj, rho0, c0)
-                    bracket += monaghan_pi(alpha, ci, cj, rhoi, rhoj, mu, vdotr)
-                ex = -bracket * gx
-                ey = -bracket * gy
-            if with_shift and not (repulsive and not (fluid_i and fluid_j)):
-                if shift_form == 0:
-                    shifting.accumulate(shift_grad, i, j, vol0, kernel, qij, sh2, gx, gy, mi / rhoi,
-                                        mj / rhoj, q[j, 4] - wxi, q[j, 5] - wyi)
-                else:
-                    shifting.accumulate_delta_plus(shift_grad, i, j, vol0, w_q(kernel, qij),
-                                                   w_q(kernel, dx0 * inv_h), sh2, gx, gy,
-                                                   mi / rhoi, mj / rhoj, q[j, 4] - wxi,
-                                                   q[j, 5] - wyi)
-                if shift_density and fluid_i and fluid_j:
-                    shifting.accumulate_density(shift_grad, i, j, gx, gy, mi / rhoi, mj / rhoj,
-                                                rhoj - rhoi)
-            if laminar:
-                kv = morris_factor(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
-                ex += kv * (wxi - q[j, 4])
-                ey += kv * (wyi - q[j, 5])
-            if fluid_i:
-                ax += mj * ex
-                ay += mj * ey
-            if fluid_j:
-                out_acc[j, 0] -= mi * ex
-                out_acc[j, 1] -= mi * ey
-        out_acc[i, 0] += ax
-        out_acc[i, 1] += ay
-        out_drho[i] += dr
-    max_acc2 = 0.0
-    for i in range(n_own):
-        if kind[i] != 0:
-            out_acc[i, 0] = 0.0
-            out_acc[i, 1] = 0.0
-            continue
-        out_acc[i, 0] += fx
-        out_acc[i, 1] += fy
-        a2 = out_acc[i, 0] * out_acc[i, 0] + out_acc[i, 1] * out_acc[i, 1]
-        if a2 > max_acc2:
-            max_acc2 = a2
-    if repulsive:
+                    ax += mj * ex
+                    ay += mj * ey
+                if fluid_j:
+                    out_acc[j, 0] -= mi * ex
+                    out_acc[j, 1] -= mi * ey
+            out_acc[i, 0] += ax
+            out_acc[i, 1] += ay
+            out_drho[i] += dr
+        max_acc2 = 0.0
         for i in range(n_own):
             if kind[i] != 0:
-                out_drho[i] = 0.0
-    return max_mu, max_acc2 ** 0.5
+                out_acc[i, 0] = 0.0
+                out_acc[i, 1] = 0.0
+                continue
+            out_acc[i, 0] += fx
+            out_acc[i, 1] += fy
+            a2 = out_acc[i, 0] * out_acc[i, 0] + out_acc[i, 1] * out_acc[i, 1]
+            if a2 > max_acc2:
+                max_acc2 = a2
+        if repulsive:
+            for i in range(n_own):
+                if kind[i] != 0:
+                    out_drho[i] = 0.0
+        return max_mu, max_acc2 ** 0.5
+
+    return pass_

@@ -29,6 +29,7 @@ from solver import rates
 from solver.kernels import SUPPORT
 from solver.physics import density_diffusion, eos, walls
 from solver.particles import FLUID
+from solver.phases import clock
 
 
 SKILLEN, DELTA_PLUS = 0, 1
@@ -84,23 +85,31 @@ class Scheme:
 
     def evaluate(self, model, shift_sums=False):
         a, n, p = model.arrays(), model.n_own, model.p
-        halo = model.halo
+        halo, timer = model.halo, model.timer
+        t = clock()
         halo.refresh(a, n, ("x", "v", "rho"))
+        t = timer.lap("halo", t)
         if self.summation:
             rates.summation_density(p.x, p.m, p.h, p.kind, model.nbr_start, model.nbr, n, self.kernel,
                                     self.norm, self.dim, self.support, self.repulsive, p.rho)
+            t = timer.lap("summation", t)
             halo.refresh(a, n, ("rho",))
+            t = timer.lap("halo", t)
         if self.variable_h:
             p.h[:] = self.h0 * (self.rho0 / p.rho) ** (1.0 / self.dim)
         eos.pressure(p.rho, self.rho0, self.c0, p.p)
-        self._wall_state(model)
+        t = timer.lap("pressure", t)
+        self._wall_state(model)  # times itself
+        t = clock()
         if self.needs_renormalisation:
             rates.renormalisation(p.x, p.rho, p.m, p.h, p.kind, model.order, model.hstart,
                                   model.hnbr, n, self.kernel, self.norm, self.support,
                                   self.repulsive, self.diffusion == density_diffusion.ANTUONO,
                                   model.renorm_sums, model.renorm)
+            t = timer.lap("renormalisation", t)
             halo.refresh({"renorm": model.renorm}, n, ("renorm",))
-        return rates.forces(
+            t = timer.lap("halo", t)
+        rates_ = rates.forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.order, model.hstart,
             model.hnbr, n,
             self.kernel, self.norm, self.dim, self.support, self.nu * self.viscous_norm, self.rho0,
@@ -109,11 +118,15 @@ class Scheme:
             self.body_force[0], self.body_force[1], model.acc, model.drho,
             shift_sums, self.dx ** self.dim, model.shift_grad,
             self.diffusion, self.delta * self.c0, model.renorm, self.shifting_form, self.dx,
-            shift_sums and self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised)
+            shift_sums and self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised,
+            model.pair_q)
+        timer.lap("forces", t)
+        return rates_
 
     def _wall_state(self, model):
         """Viscous-term velocity of every row (and the extrapolated wall pressure, if chosen)."""
         a, n, p = model.arrays(), model.n_own, model.p
+        t = clock()
         extrapolate = not self.repulsive and (self.extrapolated_velocity or self.extrapolated_pressure)
         if extrapolate:
             walls.extrapolate(p.x, p.v, p.p, p.kind, p.wall_v, model.nbr_start, model.nbr, n,
@@ -128,7 +141,11 @@ class Scheme:
                 wall = np.flatnonzero(p.kind[:n] != FLUID)
                 p.rho[wall] = eos.density_of(p.p[wall], self.rho0, self.c0)
                 names += ("p", "rho")
+            t = model.timer.lap("wall_state", t)
             model.halo.refresh(a, n, names)
+            model.timer.lap("halo", t)
+        else:
+            model.timer.lap("wall_state", t)
 
     def time_step(self, max_mu, max_acc, h_min):
         """dt = min(C_cfl h/(c0 + max mu), 0.25 sqrt(h/max|a|), 0.125 h^2/nu) (method.md)."""

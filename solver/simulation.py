@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from solver.checks import StateCheck, Unstable
 from solver.config import RHO_BAND
+from solver.phases import clock as phase_clock
 from solver.schedules import IterationInterval, TimeInterval, WallTimeInterval
 
 
@@ -58,9 +59,13 @@ class Simulation:
         """Compile every numba function the loop uses, so the loop's timing excludes compilation."""
         start = clock.perf_counter()
         m = self.model
-        m.evaluate(shift_sums=m.scheme.shifting > 0.0)
-        if m.scheme.shifting > 0.0:
+        m.evaluate()
+        if m.scheme.shifting > 0.0:  # the pair pass with the shifting sums is compiled apart
+            m.evaluate(shift_sums=True)
             m.apply_shift(0.0)
+        warm = getattr(self.integrator, "warm_up", None)
+        if warm is not None:
+            warm()
         self._check()
         self.jit_seconds = clock.perf_counter() - start
 
@@ -76,6 +81,7 @@ class Simulation:
         for cb in self.callbacks:
             if cb.at_start and not self.resumed:
                 cb.fn(self)
+        self.model.timer.reset()  # the loop's phases only (not the warm-up nor the at_start output)
         self._start = clock.perf_counter()
         try:
             while self._goes_on():
@@ -114,22 +120,34 @@ class Simulation:
                 continue  # the end's call comes after the loop: once, not twice
             if cb.schedule.due(self):
                 self.wall_seconds = clock.perf_counter() - self._start
-                cb.fn(self)
+                if cb.name == "state check":
+                    cb.fn(self)  # times itself
+                else:
+                    t = phase_clock()
+                    cb.fn(self)
+                    self.model.timer.lap("output", t)
 
     def _check(self):
         """The state check, and the stop request, agreed by every rank (one reduction per step), so
         that all ranks stop at the same step, with the failing rank's message; the same reduction
         carries the largest displacement since the lists were built (the next step's rebuild test)."""
-        error = None
+        error, timer = None, self.model.timer
+        t = phase_clock()
         try:
             self.check(self.model, self.step, self.time)
         except Unstable as exc:
             error = exc
         moved = self.model.max_displacement() if error is None else 0.0
+        t = timer.lap("state_check", t)
         self.stop_agreed, error, moved = self.model.halo.agree(self.stop_requested, error, moved)
+        timer.lap("reductions", t)
         if error is not None:
             raise error
         self.model.agreed_displacement = moved  # the next step's rebuild test, for these positions
+
+    def phases(self):
+        """Where the loop's time went (solver/phases.py: PhaseTimer.report)."""
+        return self.model.timer.report(self.wall_seconds, self.step)
 
     def eta(self):
         """Seconds of wall time left, from the rate so far."""

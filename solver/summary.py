@@ -17,6 +17,13 @@ class DensityRange:
             self.low, self.high = min(self.low, float(rho.min())), max(self.high, float(rho.max()))
 
 
+def _phases(sim, halo):
+    """The loop's time per phase (solver/phases.py), of the slowest rank per phase under MPI."""
+    report = sim.phases()
+    report["phase_seconds"] = {k: halo.max(v) for k, v in report["phase_seconds"].items()}
+    return report
+
+
 def make_summary(sim, model, run, density, snaps, state, message, version):
     """The summary (collective under MPI: counts and the density range are global)."""
     halo = model.halo
@@ -29,6 +36,7 @@ def make_summary(sim, model, run, density, snaps, state, message, version):
         "fluid_particles": halo.sum(int(model.fluid.sum())),
         "wall_seconds": wall, "jit_seconds": sim.jit_seconds,
         "particle_steps_per_second": particles * steps / wall if wall > 0 else None,
+        **_phases(sim, halo),
         "density_range": [halo.min(density.low), halo.max(density.high)],
         "sound_speed": run.c0, "parameters": dict(run.params), "ranks": halo.size,
         "derived": {"dx": run.dx, "h0": run.h0, "wall_layers": run.wall_layers,
