@@ -4,7 +4,9 @@
 Wendland C2 kernel and h = 1.414 dx (about 25 neighbours, as DualSPHysics' usual set-up) for a fixed
 number of steps on one process: particles, steps, JIT (or cache-load) time, loop time, particle-steps
 per second and peak memory per particle (numpy allocations traced by tracemalloc during set-up and
-loop).
+loop), and the loop's time per phase (solver/phases.py) with the fixed cost per step and a rebuild in
+force evaluations; the same with the new default numerics (``NEW_NUMERICS``); then a small run
+(the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against the first.
 
 ``mpi_bench`` (`python -m solver.bench mpi [RESOLUTION [STEPS]]`): the cavity on 1 and 2 ranks
 (MPI strips, solver/parallel/strips.py): loop time, speed-up and the share of the halo refresh,
@@ -21,14 +23,14 @@ import tracemalloc
 from solver.cases.registry import BENCH as BENCH_CASE  # noqa: E402  (the one case the bench times)
 
 
-def measure(resolution, steps, **overrides):
+def measure(resolution, steps, bench_kernel=True, **overrides):
     from solver.config import resolve
     from solver.integrator import Midpoint
     from solver.setup import build
     from solver.simulation import Simulation
 
-    run = resolve(BENCH_CASE, {"resolution": resolution, "kernel": "wendland_c2", "h_over_dx": 1.414,
-                               "max_steps": steps, **overrides})
+    kernel = {"kernel": "wendland_c2", "h_over_dx": 1.414} if bench_kernel else {}
+    run = resolve(BENCH_CASE, {"resolution": resolution, **kernel, "max_steps": steps, **overrides})
     tracemalloc.start()
     model = build(run)
     sim = Simulation(model, Midpoint(model), run.params["t_end"], run.params["output_interval"], steps)
@@ -66,20 +68,36 @@ def print_phases(r):
 
 def main(steps=100, resolution=200):
     start = time.perf_counter()
+    rates = []
     for label, overrides in (("the issue's numerics", {}), ("the new default numerics", NEW_NUMERICS)):
         r = measure(resolution, steps, **overrides)
+        rates.append(r["particle_steps_per_second"])
         print(f"{BENCH_CASE} resolution={resolution}, wendland_c2, h=1.414 dx, one process, {label}"
               + "".join(f" {k}={v}" for k, v in overrides.items()))
         print(f"  particles                 {r['particles']}")
         print(f"  steps                     {r['steps']}")
         print(f"  JIT / cache load          {r['jit_seconds']:.2f} s")
-        print(f"  loop                      {r['loop_seconds']:.2f} s")
+        print(f"  loop                      {r['loop_seconds']:.2f} s "
+              f"({r['loop_cpu_seconds']:.2f} s of CPU: a figure that a shared machine's load inflates less)")
         print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M")
         print(f"  peak memory               {r['peak_bytes_per_particle']:.0f} bytes per particle")
         print("  time per phase")
         print_phases(r)
+    # a small run as users make them: the Re = 100 cavity at 50 x 50, the case's own kernel
+    r = measure(SMALL_RESOLUTION, SMALL_STEPS, bench_kernel=False, **SMALL)
+    print(f"{BENCH_CASE} resolution={SMALL_RESOLUTION} " + " ".join(f"{k}={v}" for k, v in SMALL.items())
+          + ", the case's kernel, "
+          f"one process, {r['particles']} particles, {r['steps']} steps")
+    print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M "
+          f"({r['particle_steps_per_second'] / rates[0]:.0%} of the first bench above)")
+    print("  time per phase")
+    print_phases(r)
     print(f"  total                     {time.perf_counter() - start:.1f} s")
     return 0
+
+
+SMALL = {"nu": 1e-8}  # Re = U L / nu = 100 with the cavity's U = 1 mm/s, L = 1 mm
+SMALL_RESOLUTION, SMALL_STEPS = 50, 600
 
 
 # --- the MPI benchmark -------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from dataclasses import fields
 import numpy as np
 
 from solver import rates
-from solver.halo import ALL_FIELDS
+from solver.halo import ALL_FIELDS, PeriodicImages
 from solver.neighbours import Grid, max_displacement
 from solver.phases import PhaseTimer, clock
 from solver.particles import FLUID, Particles
@@ -38,7 +38,10 @@ class Model:
         """Wrap periodic positions, migrate to the owners, store owned rows in cell order, refresh
         the halo, relist."""
         t = clock()
-        own = self.owned()
+        n, single = self.n_own, isinstance(self.halo, PeriodicImages)
+        # no MPI strips (nothing migrates): wrap the current rows in place and take them in cell
+        # order in one copy
+        own = self.p if single else self.owned()
         self.p = None  # let the old rows go before the new ones are built (peak memory)
         self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
         self.renorm_sums = self.renorm = self.pair_q = None
@@ -46,20 +49,24 @@ class Model:
             L = self.domain.period(d)
             if L is not None:
                 lo = self.domain.fluid_lower[d]
-                xs = own.x[:, d]
+                xs = own.x[:n, d]
                 xs[xs < lo] += L
                 xs[xs >= lo + L] -= L
-        own = self.halo.migrate(own)
-        self.n_own = len(own)
-        own = own.take(self.grid.cell_order(own.x, own.id))
+        if single:
+            own = own.take(self.grid.cell_order(own.x[:n], own.id[:n]))
+        else:
+            own = self.halo.migrate(own)
+            self.n_own = len(own)
+            own = own.take(self.grid.cell_order(own.x, own.id))
         n_halo = self.halo.select(own.x, self.scheme.radius)
         self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
         self.v_visc = np.zeros_like(self.p.x)
         self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)
-        t = self.timer.lap("rebuild", t)
+        t_lists = clock()
         (self.nbr_start, self.nbr), (self.order, self.hstart, self.hnbr) = self.grid.lists(
             self.p.x, self.p.id, self.p.kind, self.n_own, self.scheme.radius, self.scheme.summation)
-        t = self.timer.lap("neighbour_lists", t)
+        t_rest = clock()
+        self.timer.add("neighbour_lists", t_rest - t_lists)
         self.x_built = self.p.x[:self.n_own].copy()
         self.agreed_displacement = None
         # rates of every row: pair loops add to halo rows too; only owned rows are used
@@ -72,7 +79,7 @@ class Model:
         self.renorm_sums = np.zeros((rows, rates.RENORM))
         self.renorm = np.zeros((rows, rates.RENORM))  # L and <grad rho>^L of every row
         self.fluid = self.p.kind[:self.n_own] == FLUID
-        self.timer.lap("rebuild", t)
+        self.timer.add("rebuild", (t_lists - t) + (clock() - t_rest))
 
     def max_displacement(self):
         return max_displacement(self.p.x, self.x_built, self.n_own)

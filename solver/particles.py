@@ -32,8 +32,11 @@ class Particles:
         return self.x.shape[1]
 
     def take(self, rows):
-        """A new Particles holding ``rows`` (an index array), in that order."""
-        return Particles(**{f.name: getattr(self, f.name)[rows].copy() for f in fields(self)})
+        """A new Particles holding ``rows`` (an index array), in that order (fancy indexing copies;
+        anything else, a slice, is copied explicitly)."""
+        copy = not isinstance(rows, np.ndarray)
+        return Particles(**{f.name: getattr(self, f.name)[rows].copy() if copy else
+                            getattr(self, f.name)[rows] for f in fields(self)})
 
     @staticmethod
     def concat(parts):

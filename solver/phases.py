@@ -45,13 +45,20 @@ class PhaseTimer:
         self.calls[phase] += 1
         return now
 
+    def add(self, phase, seconds):
+        """Add ``seconds`` to ``phase`` as one call."""
+        self.seconds[phase] += seconds
+        self.calls[phase] += 1
+
     def report(self, loop_seconds, steps):
         """The summary's figures: seconds per phase (``other``: the loop minus the rest), calls,
-        the fixed cost per step (the loop minus the pair passes, lists and rebuilds, per step) and
-        one rebuild (lists and the rest) in units of one force evaluation."""
+        the fixed cost per step (the loop minus the pair passes (the wall extrapolation is one),
+        lists, rebuilds and output, per step) and one rebuild (lists and the rest) in units of one
+        force evaluation."""
         seconds = dict(self.seconds)
         seconds["other"] = max(0.0, loop_seconds - sum(v for k, v in seconds.items() if k != "other"))
-        passes = ("summation", "renormalisation", "forces", "neighbour_lists", "rebuild", "output")
+        passes = ("summation", "renormalisation", "forces", "wall_state", "neighbour_lists",
+                  "rebuild", "output")
         fixed = loop_seconds - sum(seconds[k] for k in passes)
         forces = seconds["forces"] / self.calls["forces"] if self.calls["forces"] else None
         rebuilds = self.calls["neighbour_lists"]

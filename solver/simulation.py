@@ -40,6 +40,7 @@ class Simulation:
         self.stop_agreed = False  # the stop request as every rank saw it at the last state check
         self.stopped_by = None
         self.wall_seconds = 0.0
+        self.cpu_seconds = 0.0
         self.jit_seconds = 0.0
         self._start = None
         self.resumed = False  # continuing from a checkpoint: the at_start callbacks do not run
@@ -83,6 +84,7 @@ class Simulation:
                 cb.fn(self)
         self.model.timer.reset()  # the loop's phases only (not the warm-up nor the at_start output)
         self._start = clock.perf_counter()
+        cpu = clock.process_time()
         try:
             while self._goes_on():
                 self.dt = self.integrator.step(self._target() - self.time)
@@ -92,6 +94,7 @@ class Simulation:
                 self._after_step()
         finally:
             self.wall_seconds = clock.perf_counter() - self._start
+            self.cpu_seconds = clock.process_time() - cpu  # this process's CPU time in the loop
         self.ended = True
         for cb in self.callbacks:
             if cb.at_end:
@@ -147,7 +150,8 @@ class Simulation:
 
     def phases(self):
         """Where the loop's time went (solver/phases.py: PhaseTimer.report)."""
-        return self.model.timer.report(self.wall_seconds, self.step)
+        return {**self.model.timer.report(self.wall_seconds, self.step),
+                "loop_cpu_seconds": self.cpu_seconds}
 
     def eta(self):
         """Seconds of wall time left, from the rate so far."""

@@ -35,7 +35,7 @@ def test_phases_add_up_to_the_loop():
     calls = report["phase_calls"]
     assert calls["forces"] == 2 * sim.step and calls["state_check"] == sim.step
     assert calls["neighbour_lists"] >= 0 and report["force_evaluation_seconds"] > 0.0
-    assert report["fixed_seconds_per_step"] is not None
+    assert report["fixed_seconds_per_step"] is not None and report["loop_cpu_seconds"] >= 0.0
 
 
 def test_summary_carries_the_phases():
