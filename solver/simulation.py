@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from solver.checks import StateCheck, Unstable
 from solver.config import RHO_BAND
+from solver.phases import clock as phase_clock
 from solver.schedules import IterationInterval, TimeInterval, WallTimeInterval
 
 
@@ -39,6 +40,7 @@ class Simulation:
         self.stop_agreed = False  # the stop request as every rank saw it at the last state check
         self.stopped_by = None
         self.wall_seconds = 0.0
+        self.cpu_seconds = 0.0
         self.jit_seconds = 0.0
         self._start = None
         self.resumed = False  # continuing from a checkpoint: the at_start callbacks do not run
@@ -58,9 +60,13 @@ class Simulation:
         """Compile every numba function the loop uses, so the loop's timing excludes compilation."""
         start = clock.perf_counter()
         m = self.model
-        m.evaluate(shift_sums=m.scheme.shifting > 0.0)
-        if m.scheme.shifting > 0.0:
+        m.evaluate()
+        if m.scheme.shifting > 0.0:  # the pair pass with the shifting sums is compiled apart
+            m.evaluate(shift_sums=True)
             m.apply_shift(0.0)
+        warm = getattr(self.integrator, "warm_up", None)
+        if warm is not None:
+            warm()
         self._check()
         self.jit_seconds = clock.perf_counter() - start
 
@@ -76,7 +82,9 @@ class Simulation:
         for cb in self.callbacks:
             if cb.at_start and not self.resumed:
                 cb.fn(self)
+        self.model.timer.reset()  # the loop's phases only (not the warm-up nor the at_start output)
         self._start = clock.perf_counter()
+        cpu = clock.process_time()
         try:
             while self._goes_on():
                 self.dt = self.integrator.step(self._target() - self.time)
@@ -86,6 +94,7 @@ class Simulation:
                 self._after_step()
         finally:
             self.wall_seconds = clock.perf_counter() - self._start
+            self.cpu_seconds = clock.process_time() - cpu  # this process's CPU time in the loop
         self.ended = True
         for cb in self.callbacks:
             if cb.at_end:
@@ -114,22 +123,35 @@ class Simulation:
                 continue  # the end's call comes after the loop: once, not twice
             if cb.schedule.due(self):
                 self.wall_seconds = clock.perf_counter() - self._start
-                cb.fn(self)
+                if cb.name == "state check":
+                    cb.fn(self)  # times itself
+                else:
+                    t = phase_clock()
+                    cb.fn(self)
+                    self.model.timer.lap("output", t)
 
     def _check(self):
         """The state check, and the stop request, agreed by every rank (one reduction per step), so
         that all ranks stop at the same step, with the failing rank's message; the same reduction
         carries the largest displacement since the lists were built (the next step's rebuild test)."""
-        error = None
+        error, timer = None, self.model.timer
+        t = phase_clock()
         try:
             self.check(self.model, self.step, self.time)
         except Unstable as exc:
             error = exc
         moved = self.model.max_displacement() if error is None else 0.0
+        t = timer.lap("state_check", t)
         self.stop_agreed, error, moved = self.model.halo.agree(self.stop_requested, error, moved)
+        timer.lap("reductions", t)
         if error is not None:
             raise error
         self.model.agreed_displacement = moved  # the next step's rebuild test, for these positions
+
+    def phases(self):
+        """Where the loop's time went (solver/phases.py: PhaseTimer.report)."""
+        return {**self.model.timer.report(self.wall_seconds, self.step),
+                "loop_cpu_seconds": self.cpu_seconds}
 
     def eta(self):
         """Seconds of wall time left, from the rate so far."""
