@@ -36,14 +36,36 @@ class CheckpointError(ParameterError):
 
 
 def write(path, arrays, state):
-    """Write the checkpoint (``arrays``: name -> array, rows sorted by id; ``state``: JSON-able)."""
+    """Write the checkpoint (``arrays``: name -> array, rows sorted by id, or a
+    solver.snapshots.Snapshot of those columns whose pieces fill the datasets in turn; ``state``:
+    JSON-able). Chunks of a piece's rows: each piece fills whole chunks, checksummed once."""
     from solver.output import atomic_write
+    from solver.snapshots import Snapshot, of_columns
+
+    rows = arrays if isinstance(arrays, Snapshot) else of_columns(arrays)
 
     def write_file(tmp):
         with h5py.File(tmp, "w") as f:
-            for name in ARRAYS:
-                data = np.ascontiguousarray(arrays[name])
-                f.create_dataset(name, data=data, fletcher32=True, chunks=data.shape or None)
+            sets, first = {}, [True]
+            filled = [0]
+
+            def fill(piece):
+                n = len(piece["id"])
+                if first[0]:  # the shapes and dtypes come with the first piece
+                    chunk = max(1, min(rows.count, rows.stream.piece_rows))
+                    for name in ARRAYS:
+                        a = piece[name]
+                        sets[name] = f.create_dataset(name, shape=(rows.count, *a.shape[1:]),
+                                                      dtype=a.dtype, fletcher32=True,
+                                                      chunks=(chunk, *a.shape[1:]))
+                    first[0] = False
+                for name in ARRAYS:
+                    sets[name][filled[0]:filled[0] + n] = piece[name]
+                filled[0] += n
+
+            rows.each(ARRAYS, fill)
+            if filled[0] != rows.count or not sets:
+                raise ValueError(f"checkpoint of {filled[0]} rows, not {rows.count}")
             f.attrs["state"] = json.dumps(state, sort_keys=True)
             f.attrs["format_version"] = FORMAT_VERSION
             f.attrs["complete"] = True

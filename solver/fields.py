@@ -48,10 +48,18 @@ def grid_axes(params, domain):
 def fluid_particles(snap, h, domain=None):
     """Positions, volumes m/rho and rows of the fluid particles, with their periodic images along
     the periodic axes of ``domain`` (rows then repeat, so index the snapshot's arrays with them)."""
-    rows = np.flatnonzero(np.asarray(snap["kind"]) == FLUID)
-    if rows.size == 0:
+    x, vol, rows, originals = fluid_sources(snap, h, domain)
+    if originals == 0:
         raise ValueError("snapshot holds no fluid particles to interpolate")
-    x = np.asarray(snap["position"], dtype=np.float64)[rows].copy()
+    return x, vol, rows
+
+
+def fluid_sources(piece, h, domain=None):
+    """:func:`fluid_particles` of some rows (a piece of a snapshot), and how many fluid rows they
+    hold; none is no error here."""
+    rows = np.flatnonzero(np.asarray(piece["kind"]) == FLUID)
+    originals = rows.size
+    x = np.asarray(piece["position"], dtype=np.float64)[rows].copy()
     for d in range(x.shape[1]):
         period = None if domain is None else domain.period(d)
         if period is None:
@@ -65,22 +73,18 @@ def fluid_particles(snap, h, domain=None):
         shift[d] = period
         x = np.concatenate([x, x[low] + shift, x[high] - shift])
         rows = np.concatenate([rows, rows[low], rows[high]])
-    vol = np.asarray(snap["mass"], dtype=np.float64)[rows] / np.asarray(snap["density"])[rows]
-    return x, vol, rows
+    vol = np.asarray(piece["mass"], dtype=np.float64)[rows] / np.asarray(piece["density"])[rows]
+    return x, vol, rows, originals
 
 
 def interpolate_fluid(snap, points, kernel_id, h, domain=None, names=FIELD_NAMES):
-    """Fields ``names`` (from u, v, p, rho) of the fluid particles at ``points`` (M, 2): dict of (M,)."""
-    x, vol, rows = fluid_particles(snap, h, domain)
-    velocity = np.asarray(snap["velocity"], dtype=np.float64)
-    columns = {"u": velocity[:, 0], "v": velocity[:, 1],
-               "p": np.asarray(snap["pressure"], dtype=np.float64),
-               "rho": np.asarray(snap["density"], dtype=np.float64)}
-    values = np.column_stack([columns[name][rows] for name in names])
-    from solver.interpolation import interpolate  # numba: only when a snapshot is interpolated
+    """Fields ``names`` (from u, v, p, rho) of the fluid particles at ``points`` (M, 2): dict of (M,).
 
-    out = interpolate(points, x, vol, values, h, kernel_id)
-    return {name: out[:, k] for k, name in enumerate(names)}
+    ``snap``: a solver.snapshots.Snapshot (or a dict of whole columns); the sums run over its
+    pieces in id order, so the result is the same on any rank count (solver/snapshots.py)."""
+    from solver.snapshots import as_snapshot
+
+    return as_snapshot(snap).interpolate_fluid(points, kernel_id, h, domain, names)
 
 
 def grid_fields(snap, run):

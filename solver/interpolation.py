@@ -64,3 +64,74 @@ def interpolate(points, x, vol, values, h, kernel_id):
     _interpolate(points, x, np.ascontiguousarray(vol, dtype=np.float64), values, float(h), kernel_id,
                  2, grid.origin, grid.cell, grid.shape[0], grid.shape[1], order, start, out)
     return out
+
+
+# --- the same sums, particle by particle (pieces of a snapshot in id order) ------------------------
+@njit(cache=True)
+def _scatter(points, porder, pstart, origin, cell, ncx, ncy, x, vol, values, h, kernel, dim, acc, sw):
+    """Add every particle's V_b f_b W and V_b W to the points within its support, particle after
+    particle: each point's sums run in the particles' order, whatever batches they come in."""
+    s = norm(kernel, dim)
+    nv = values.shape[1]
+    for j in range(x.shape[0]):
+        cx = int(np.floor((x[j, 0] - origin[0]) / cell))
+        cy = int(np.floor((x[j, 1] - origin[1]) / cell))
+        for oy in range(-1, 2):
+            yy = cy + oy
+            if yy < 0 or yy >= ncy:
+                continue
+            for ox in range(-1, 2):
+                xx = cx + ox
+                if xx < 0 or xx >= ncx:
+                    continue
+                c = yy * ncx + xx
+                for a in range(pstart[c], pstart[c + 1]):
+                    q = porder[a]
+                    dx = points[q, 0] - x[j, 0]
+                    dy = points[q, 1] - x[j, 1]
+                    r = (dx * dx + dy * dy) ** 0.5
+                    if r >= SUPPORT * h:
+                        continue
+                    wv = vol[j] * w(kernel, r, h, s, dim)
+                    sw[q] += wv
+                    for k in range(nv):
+                        acc[q, k] += wv * values[j, k]
+
+
+class ShepardSums:
+    """The numerator and denominator of the Shepard interpolation at fixed points, accumulated
+    from batches of particles (``add``) in the order given; ``values()`` is then the interpolation,
+    NaN where no particle was within the support. Fed the particles in one batch, or in id order in
+    any batches, the result is the same bitwise (each point's sums are sequential)."""
+
+    def __init__(self, points, columns, h, kernel_id):
+        self.points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        self.h, self.kernel_id = float(h), int(kernel_id)
+        m = self.points.shape[0]
+        self.acc = np.zeros((m, columns))
+        self.sw = np.zeros(m)
+        reach = SUPPORT * self.h
+        if m:
+            lower, upper = self.points.min(axis=0) - reach, self.points.max(axis=0) + reach
+        else:
+            lower, upper = np.zeros(2), np.ones(2) * reach
+        self.grid = Grid(lower, upper, reach)
+        cx = np.empty(m, dtype=np.int64)
+        cy = np.empty(m, dtype=np.int64)
+        cell_of(self.points, m, self.grid.origin, self.grid.cell, *self.grid.shape, cx, cy)
+        self.order, self.start = sort_into_cells(cx, cy, np.arange(m, dtype=np.int64), *self.grid.shape)
+
+    def add(self, x, vol, values):
+        if len(x) == 0:
+            return
+        g = self.grid
+        values = np.ascontiguousarray(np.asarray(values, dtype=np.float64).reshape(len(x), -1))
+        _scatter(self.points, self.order, self.start, g.origin, g.cell, g.shape[0], g.shape[1],
+                 np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(vol, dtype=np.float64),
+                 values, self.h, self.kernel_id, 2, self.acc, self.sw)
+
+    def values(self):
+        out = np.full(self.acc.shape, np.nan)
+        ok = self.sw > 0.0
+        out[ok] = self.acc[ok] / self.sw[ok, None]
+        return out

@@ -60,7 +60,7 @@ import numpy as np
 
 from solver import vtkhdf
 from solver.fields import fields_dataset, grid_fields
-from solver.particle_files import COLUMNS, INDEX as PARTICLES, ParticleFiles, read_snapshot
+from solver.particle_files import COLUMNS, INDEX as PARTICLES, ParticleFiles
 from solver.timeseries import TimeSeriesFile
 
 FIELDS, PROFILES, SUMMARY, VTKHDF = "fields.nc", "profiles.nc", "summary.json", vtkhdf.NAME
@@ -155,15 +155,20 @@ class Outputs:
             (self.dir / name).unlink(missing_ok=True)
         self.particles.start(keep)
         self._note(self.dir / PARTICLES)
+        from solver.snapshots import FileSnapshot
+
         for k in range(keep):
-            self._derived(read_snapshot(self.particles.path(k)))
+            self._derived(FileSnapshot(self.particles.path(k)))
 
     # -- per snapshot -------------------------------------------------------------------------------
     def snapshot(self, snap):
-        """Append one output time to every data file; returns the snapshot's own file."""
+        """Append one output time to every data file; returns the snapshot's own file. ``snap``: a
+        solver.snapshots.Snapshot (its rows come in pieces) or a dict of whole columns."""
+        from solver.snapshots import as_snapshot
+
         if self._finished:
             raise RuntimeError("snapshot() after finish()")
-        check_snapshot(snap)
+        snap = as_snapshot(snap)
         index = self.particles.append(snap)
         self._derived(snap)
         return self.particles.path(index)
@@ -173,7 +178,7 @@ class Outputs:
         frame = self.run.case.profiles(snap, self.run)
         times = np.asarray([float(snap["time"])])
         if self.fields.count == 0:
-            vtkhdf.create(self.dir / VTKHDF, len(snap["id"]), {"parameters": self.params_json, **self.attrs})
+            vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
         vtkhdf.append(self.dir / VTKHDF, snap)
         self.fields.append(fields_dataset(times, [fields], self.params_json, self.attrs))
         profiles = self.run.case.profiles_dataset(times, [frame], self.run)

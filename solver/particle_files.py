@@ -68,7 +68,8 @@ class ParticleFiles:
         return self.folder / f"{snapshot_name(index)}.h5"
 
     def append(self, snap):
-        """Write the next snapshot file, then republish the index; returns the snapshot's number."""
+        """Write the next snapshot file (``snap``: solver.snapshots.Snapshot), then republish the
+        index; returns the snapshot's number."""
         from solver.output import atomic_write
 
         index = self.count
@@ -83,12 +84,14 @@ class ParticleFiles:
         return index
 
     def _write_snapshot(self, tmp, snap):
+        """The snapshot file, filled piece by piece (solver/snapshots.py): each piece is the next
+        rows of every dataset, so no process holds more than a piece of the other ranks' rows."""
         with h5py.File(tmp, "w") as f:
             f.attrs["time"] = np.float64(snap["time"])
             f.attrs["step"] = np.int64(snap["step"])
-            for key, name, dtype, _, units in COLUMNS:
-                data = np.asarray(snap[key], dtype=dtype)
-                write_column(f, name, data, units)
+            sink = PieceWriter(f, snap.count)
+            snap.each([key for key, *_ in COLUMNS], sink.write)
+            sink.check_complete()
 
     def _write_index(self):
         from solver.output import atomic_write
@@ -109,6 +112,35 @@ def write_column(group, name, data, units):
     """One snapshot dataset with its ``units`` attribute."""
     dataset = group.create_dataset(name, data=data)
     dataset.attrs["units"] = units
+
+
+class PieceWriter:
+    """The datasets of one snapshot file, created at their full size and filled a piece at a time
+    (contiguous layout, as one write would leave them); checks the rows come sorted by id."""
+
+    def __init__(self, f, count):
+        self.datasets = {}
+        for key, name, dtype, shape, units in COLUMNS:
+            self.datasets[key] = f.create_dataset(name, shape=(count, *shape), dtype=dtype)
+            self.datasets[key].attrs["units"] = units
+        self.count, self.rows, self.last = count, 0, None
+
+    def write(self, piece):
+        ids = np.asarray(piece["id"])
+        n = len(ids)
+        if n == 0:
+            return
+        if (self.last is not None and ids[0] <= self.last) or (n > 1 and not np.all(np.diff(ids) > 0)):
+            raise ValueError("snapshot rows must be sorted by id, without repeats")
+        if self.rows + n > self.count:
+            raise ValueError(f"snapshot has more rows than its count {self.count}")
+        for key, ds in self.datasets.items():
+            ds[self.rows:self.rows + n] = np.asarray(piece[key], dtype=ds.dtype)
+        self.rows, self.last = self.rows + n, ids[-1]
+
+    def check_complete(self):
+        if self.rows != self.count:
+            raise ValueError(f"snapshot gave {self.rows} rows, not its count {self.count}")
 
 
 def read_snapshot(path):

@@ -111,10 +111,16 @@ class Writers:
             sim.add_callback("progress", self.progress.update, WallTimeInterval(1.0), at_end=True)
 
     def write(self, sim):
+        """A snapshot to every output file (collective): rank 0 writes, taking the rows from every
+        rank in bounded pieces (solver/snapshots.py); the other ranks serve their pieces."""
+        from solver.snapshots import of_model
+
         start = clock.perf_counter()
         self.density.update()
-        snap = self.model.snapshot(sim.time, sim.step)
-        if snap is not None:  # None: another rank writes the files
+        snap = of_model(self.model, sim.time, sim.step)
+        if not self.root:
+            snap.serve()
+        else:
             try:
                 path = self.outputs.snapshot(snap)
                 self.recent.add(float(snap["time"]), path)
@@ -123,16 +129,26 @@ class Writers:
                 if self.output_error is None:
                     self.output_error = exc
                 sim.request_stop()
+            finally:
+                snap.close()
         if not sim.ended:
             self.regular += 1
         self.snapshot_seconds.append(clock.perf_counter() - start)
 
     def checkpoint(self, sim):
-        """At checkpoint times, and at the end of a run stopped by a signal (to resume it)."""
+        """At checkpoint times, and at the end of a run stopped by a signal (to resume it). Rank 0
+        writes it from bounded pieces of every rank's rows, as the snapshots (collective)."""
         if sim.ended and sim.stopped_by != "interrupted":
             return
-        arrays = self.model.checkpoint_arrays()
-        if arrays is None:
+        from solver.snapshots import of_rows
+
+        m = self.model
+        n = m.n_own
+        columns = {name: getattr(m.p, name)[:n] for name in checkpoint.ARRAYS if name != "x_built"}
+        columns["x_built"] = m.x_built
+        rows = of_rows(columns, m.halo, sim.time, sim.step)
+        if not self.root:
+            rows.serve()
             return
         state = {"time": sim.time, "step": sim.step, "snapshots": self.regular,
                  "output_count": self.output.count, "checkpoint_count": self.checkpoints.count,
@@ -140,7 +156,10 @@ class Writers:
                                                                             self.density.high],
                  "parameters": dict(self.run.params), "case": self.run.case_name,
                  "case_source": self.run.case.source, "version": VERSION}
-        checkpoint.write(self.dir / checkpoint.NAME, arrays, state)
+        try:
+            checkpoint.write(self.dir / checkpoint.NAME, rows, state)
+        finally:
+            rows.close()
 
     def restore(self, state):
         """Continue the clock, the schedules, the integrator and the figures' window."""
@@ -226,22 +245,17 @@ class Recent:
 
 
 class SnapshotFiles(Sequence):
-    """Snapshot dicts read from their files on access (the last one kept once read)."""
+    """The snapshots of some files (solver.snapshots.FileSnapshot: read a piece at a time)."""
 
     def __init__(self, paths):
-        self.paths, self._last = list(paths), None
+        self.paths = list(paths)
 
     def __len__(self):
         return len(self.paths)
 
     def __getitem__(self, index):
-        from solver.particle_files import read_snapshot
+        from solver.snapshots import FileSnapshot
 
         if isinstance(index, slice):
             return SnapshotFiles(self.paths[index])
-        index = range(len(self.paths))[index]
-        if index == len(self.paths) - 1:
-            if self._last is None:
-                self._last = read_snapshot(self.paths[index])
-            return self._last
-        return read_snapshot(self.paths[index])
+        return FileSnapshot(self.paths[range(len(self.paths))[index]])

@@ -21,6 +21,7 @@ POINT_DATA = (("id", "id", np.int64, 1), ("kind", "kind", np.int8, 1),
               ("pressure", "pressure", np.float64, 1), ("mass", "mass", np.float64, 1),
               ("h", "smoothing_length", np.float64, 1))
 NAME = "particles.vtkhdf"
+CHUNK_CACHE = 64 * 2**20  # bytes: a piece straddles two chunks of each dataset; keep both in cache
 
 
 def _grow(dataset, values):
@@ -75,26 +76,42 @@ def create(path, n_points, attrs=None):
 
 
 def append(path, snap):
-    """Add one step (a snapshot dict, rows sorted by id) at the snapshot's time."""
-    n = len(snap["id"])
-    with h5py.File(path, "a") as f:
+    """Add one step (``snap``: solver.snapshots.Snapshot) at the snapshot's time, its rows written
+    a piece at a time; the step's entries in ``Steps`` come last, so a step that failed half-way
+    is not one VTK reads."""
+    n = snap.count
+    with h5py.File(path, "a", rdcc_nbytes=CHUNK_CACHE) as f:
         g = f["VTKHDF"]
         steps = g["Steps"]
         k = int(steps.attrs["NSteps"])
         first_point = g["Points"].shape[0]
-        position = np.asarray(snap["position"], dtype=np.float64)
-        _grow(g["Points"], np.column_stack([position, np.zeros(n)]))
+        data_offsets = {name: g[f"PointData/{name}"].shape[0] for _, name, *_ in POINT_DATA}
+        targets = [(g["Points"], "position", 3)] + [(g[f"PointData/{name}"], key, width)
+                                                  for key, name, _, width in POINT_DATA]
+        starts = [ds.shape[0] for ds, *_ in targets]
+        for ds, _, _ in targets:
+            ds.resize(ds.shape[0] + n, axis=0)
+        done = [0]
+
+        def write(piece):
+            m = len(piece["id"])
+            for (ds, key, width), start in zip(targets, starts):
+                values = np.asarray(piece[key], dtype=ds.dtype)
+                if width == 3:
+                    values = np.column_stack([values, np.zeros(m)])
+                ds[start + done[0]:start + done[0] + m] = values
+            done[0] += m
+
+        snap.each([key for _, key, _ in targets], write)
+        if done[0] != n:
+            raise ValueError(f"snapshot gave {done[0]} rows, not its count {n}")
         _grow(g["NumberOfPoints"], [n])
         for topology in TOPOLOGIES:
             cells = n if topology == "Vertices" else 0
             _grow(g[f"{topology}/NumberOfCells"], [cells])
             _grow(g[f"{topology}/NumberOfConnectivityIds"], [cells])
-        for key, name, dtype, width in POINT_DATA:
-            values = np.asarray(snap[key], dtype=dtype)
-            if width == 3:
-                values = np.column_stack([values, np.zeros(n)])
-            _grow(steps[f"PointDataOffsets/{name}"], [g[f"PointData/{name}"].shape[0]])
-            _grow(g[f"PointData/{name}"], values)
+        for _, name, _, _ in POINT_DATA:
+            _grow(steps[f"PointDataOffsets/{name}"], [data_offsets[name]])
         _grow(steps["Values"], [float(snap["time"])])
         _grow(steps["PartOffsets"], [k])
         _grow(steps["NumberOfParts"], [1])

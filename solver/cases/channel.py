@@ -63,28 +63,53 @@ def estimate(params, geom):
 
 # --- layers against the exact solution --------------------------------------------------------------
 def fluid_columns(snap):
-    """Heights y and velocities u along x of the fluid particles of a snapshot."""
+    """Heights y and velocities u along x of the fluid particles of a snapshot dict (or a piece)."""
     fluid = np.asarray(snap["kind"]) == FLUID
     position = np.asarray(snap["position"], dtype=np.float64)[fluid]
     velocity = np.asarray(snap["velocity"], dtype=np.float64)[fluid]
     return position[:, 1], velocity[:, 0]
 
 
+def _layer_sums(y, u, edges):
+    """(count, sum of y, sum of u) of the particles in each layer between ``edges``, (3, layers)."""
+    which = np.clip(np.digitize(y, edges) - 1, 0, len(edges) - 2)
+    layers = len(edges) - 1
+    return np.stack([np.bincount(which, minlength=layers).astype(np.float64),
+                     np.bincount(which, weights=y, minlength=layers),
+                     np.bincount(which, weights=u, minlength=layers)])
+
+
+def _layer_means(sums):
+    keep = sums[0] > 0
+    return sums[1][keep] / sums[0][keep], sums[2][keep] / sums[0][keep]
+
+
 def layer_profile(y, u, dx, length):
     """Mean height and mean u of each particle layer (bins of height dx across the channel)."""
+    return _layer_means(_layer_sums(y, u, np.arange(0.0, length + 0.5 * dx, dx)))
+
+
+def snapshot_layers(snap, dx, length):
+    """:func:`layer_profile` of a snapshot's fluid particles, summed a piece at a time
+    (solver/snapshots.py: the same on any rank count)."""
+    from solver.snapshots import as_snapshot
+
     edges = np.arange(0.0, length + 0.5 * dx, dx)
-    which = np.clip(np.digitize(y, edges) - 1, 0, len(edges) - 2)
-    counts = np.bincount(which, minlength=len(edges) - 1)
-    sums = np.bincount(which, weights=u, minlength=len(edges) - 1)
-    ysum = np.bincount(which, weights=y, minlength=len(edges) - 1)
-    keep = counts > 0
-    return ysum[keep] / counts[keep], sums[keep] / counts[keep]
+    sums = as_snapshot(snap).sum(lambda piece: _layer_sums(*fluid_columns(piece), edges),
+                                 ["kind", "position", "velocity"])
+    return _layer_means(sums)
 
 
 def max_layer_error(y, u, t, exact, dx, length, scale):
     """max over particle layers of |layer-mean u - exact(y, t)| / scale."""
     yc, um = layer_profile(y, u, dx, length)
     return float(np.max(np.abs(um - exact(yc, t))) / scale)
+
+
+def snapshot_max_error(snap, exact, dx, length, scale):
+    """:func:`max_layer_error` of a snapshot, a piece at a time."""
+    yc, um = snapshot_layers(snap, dx, length)
+    return float(np.max(np.abs(um - exact(yc, float(snap["time"])))) / scale)
 
 
 def snapshot_profile(snap, dx, length, exact, scale):
@@ -94,9 +119,8 @@ def snapshot_profile(snap, dx, length, exact, scale):
     the exact solution at ``y_mean``; a layer with no particle holds NaN. n = round(l / dx).
     """
     n = int(round(length / dx))
-    y, u = fluid_columns(snap)
-    y_mean, u_mean = layer_profile(y, u, dx, length)
-    # layer_profile drops empty layers; put each mean back in its layer (it lies inside it).
+    y_mean, u_mean = snapshot_layers(snap, dx, length)
+    # empty layers are dropped; put each mean back in its layer (it lies inside it).
     layer = np.clip(np.floor(y_mean / dx).astype(np.int64), 0, n - 1)
     full_y, full_u = np.full(n, np.nan), np.full(n, np.nan)
     full_y[layer], full_u[layer] = y_mean, u_mean
@@ -104,7 +128,7 @@ def snapshot_profile(snap, dx, length, exact, scale):
     exact_full = np.full(n, np.nan)
     exact_full[layer] = exact(y_mean, t)
     return {"y_layer": (np.arange(n) + 0.5) * dx, "y_mean": full_y, "u": full_u, "u_exact": exact_full,
-            "max_error": max_layer_error(y, u, t, exact, dx, length, scale)}
+            "max_error": float(np.max(np.abs(u_mean - exact(y_mean, t))) / scale)}
 
 
 def profiles_dataset(times, frames, scale_name, scale, reynolds):

@@ -71,10 +71,9 @@ def profiles_dataset(times, frames, run):
 
 def figures(snaps, run):
     """``max_relative_error``: max over layers of |u - exact| / U at the last snapshot."""
-    y, u = channel.fluid_columns(snaps[-1])
     p = run.params
-    return {"max_relative_error": channel.max_layer_error(
-        y, u, float(snaps[-1]["time"]), exact(p), run.dx, p["length"], _scale(p))}
+    return {"max_relative_error": channel.snapshot_max_error(snaps[-1], exact(p), run.dx, p["length"],
+                                                             _scale(p))}
 
 
 def plots(fields, profiles, run):

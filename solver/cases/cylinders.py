@@ -260,17 +260,20 @@ def profiles(snap, run):
     """Velocities, drags, K and Re_d of one snapshot (see the module docstring)."""
     p = run.params
     length, rho0, nu, force = p["length"], p["rho0"], p["nu"], p["body_force"]
-    kind = np.asarray(snap["kind"])
-    fluid = kind == FLUID
-    m = np.asarray(snap["mass"], dtype=np.float64)[fluid]
-    u = np.asarray(snap["velocity"], dtype=np.float64)[fluid, 0]
-    fluid_mass = float(m.sum())
-    fluid_area = fluid_mass / rho0
-    momentum = float((m * u).sum())
-    mean_u = momentum / (rho0 * length**2)  # superficial
-    from solver.cases.cylinders_drag import wall_forces  # numba: only when a snapshot is evaluated
+    from solver.cases.cylinders_drag import snapshot_wall_forces  # numba: only when evaluated
+    from solver.snapshots import as_snapshot
 
-    drag = wall_forces(snap, run).sum(axis=0)
+    snap = as_snapshot(snap)
+
+    def fluid_sums(piece):
+        fluid = np.asarray(piece["kind"]) == FLUID
+        m = np.asarray(piece["mass"], dtype=np.float64)[fluid]
+        return [m.sum(), (m * np.asarray(piece["velocity"], dtype=np.float64)[fluid, 0]).sum()]
+
+    fluid_mass, momentum = (float(v) for v in snap.sum(fluid_sums, ["kind", "mass", "velocity"]))
+    fluid_area = fluid_mass / rho0
+    mean_u = momentum / (rho0 * length**2)  # superficial
+    drag = snapshot_wall_forces(snap, run).sum(axis=0)
     drag_body = fluid_mass * force
     mu = rho0 * nu
     scale = length**2 / (fluid_area * mu)

@@ -99,7 +99,26 @@ def _wall_forces(xw, rhow, pw, mw, hw, xf, vf, rhof, pf, mf, hf, period, kernel,
         out[i, 1] = fy
 
 
-def wall_forces(snap, run):
+def snapshot_wall_forces(snap, run):
+    """:func:`wall_forces` of a solver.snapshots.Snapshot: its wall particles and the fluid within
+    reach of the cylinder are selected a piece at a time (a small subset of the rows, sorted by id,
+    the same on any rank count), then summed as in :func:`wall_forces`."""
+    p = run.params
+    h_max = float(snap.max(lambda piece: np.max(piece["h"], initial=-np.inf), ["h"]))
+    cx, cy = centre(p)
+    length = p["length"]
+    reach = radius(p) + 2.0 * h_max * 1.01 + run.dx
+
+    def near_or_wall(piece):
+        d = np.asarray(piece["position"], dtype=np.float64) - np.array([cx, cy])
+        d -= length * np.round(d / length)
+        return (np.asarray(piece["kind"]) != FLUID) | (np.hypot(d[:, 0], d[:, 1]) <= reach)
+
+    rows = snap.select(near_or_wall, ["kind", "position", "velocity", "density", "mass", "h"])
+    return wall_forces(rows, run, h_max)
+
+
+def wall_forces(snap, run, h_max=None):
     """(N_w, 2) force on each wall particle from the fluid, N/m, at the state of ``snap``.
 
     The pressures are those of the snapshot's densities (Tait EOS; the snapshot's own pressures
@@ -122,7 +141,8 @@ def wall_forces(snap, run):
     length = p["length"]
     d = x - np.array([cx, cy])
     d -= length * np.round(d / length)
-    reach = radius(p) + 2.0 * float(h.max()) * 1.01 + run.dx
+    h_max = float(h.max()) if h_max is None else h_max  # of every row, when snap is a selection
+    reach = radius(p) + 2.0 * h_max * 1.01 + run.dx
     near = fluid & (np.hypot(d[:, 0], d[:, 1]) <= reach)
     out = np.zeros((int(wall.sum()), 2))
     repulsive = p["boundary"] == "repulsive"

@@ -83,8 +83,9 @@ def profiles_dataset(times, frames, run):
 
 def figures(snaps, run):
     """``max_relative_error``: max over layers of |u - exact| / v0 at the last snapshot."""
-    y, u = channel.fluid_columns(snaps[-1])
-    return {"max_relative_error": max_error(y, u, float(snaps[-1]["time"]), run.params, run.dx)}
+    p = run.params
+    return {"max_relative_error": channel.snapshot_max_error(snaps[-1], exact(p), run.dx, p["length"],
+                                                             peak_velocity(p))}
 
 
 def plots(fields, profiles, run):

@@ -142,17 +142,29 @@ def layout(params, geom):
 
 # --- diagnostics ------------------------------------------------------------------------------------
 def speed_errors(snap, params):
-    """(max speed, exact max speed, max-speed error, L1 speed error) of one snapshot."""
-    fluid = np.asarray(snap["kind"]) == FLUID
-    x = np.asarray(snap["position"], dtype=np.float64)[fluid]
-    vel = np.asarray(snap["velocity"], dtype=np.float64)[fluid]
+    """(max speed, exact max speed, max-speed error, L1 speed error) of one snapshot (a dict, or a
+    solver.snapshots.Snapshot summed a piece at a time)."""
+    from solver.snapshots import as_snapshot
+
+    snap = as_snapshot(snap)
     t = float(snap["time"])
-    speed = np.hypot(vel[:, 0], vel[:, 1])
-    ue, ve = exact_velocity(x[:, 0], x[:, 1], t, params["velocity"], params["length"], params["nu"])
-    exact_speed = np.hypot(ue, ve)
-    peak, peak_exact = float(speed.max()), float(exact_max_speed(t, params))
-    return (peak, peak_exact, abs(peak - peak_exact) / peak_exact,
-            float(np.mean(np.abs(speed - exact_speed)) / np.mean(exact_speed)))
+
+    def speeds(piece):
+        fluid = np.asarray(piece["kind"]) == FLUID
+        x = np.asarray(piece["position"], dtype=np.float64)[fluid]
+        vel = np.asarray(piece["velocity"], dtype=np.float64)[fluid]
+        ue, ve = exact_velocity(x[:, 0], x[:, 1], t, params["velocity"], params["length"], params["nu"])
+        return np.hypot(vel[:, 0], vel[:, 1]), np.hypot(ue, ve)
+
+    def sums(piece):
+        speed, exact_speed = speeds(piece)
+        return [np.abs(speed - exact_speed).sum(), exact_speed.sum()]
+
+    names = ["kind", "position", "velocity"]
+    error_sum, exact_sum = snap.sum(sums, names)
+    peak = float(snap.max(lambda piece: speeds(piece)[0].max(initial=-np.inf), names))
+    peak_exact = float(exact_max_speed(t, params))
+    return (peak, peak_exact, abs(peak - peak_exact) / peak_exact, float(error_sum / exact_sum))
 
 
 def profiles(snap, run):

@@ -1,0 +1,191 @@
+"""A snapshot as the outputs and the cases read it: its rows come in bounded pieces, in id order.
+
+No process holds a whole snapshot. :meth:`Snapshot.each` hands the consumer the rows piece by
+piece (solver/parallel/pieces.py: at most ``PIECE_ROWS`` rows, merged from every rank on rank 0),
+and what the outputs and the cases need is built on it:
+
+- ``interpolate_fluid(points, kernel_id, h, domain, names)``: the Shepard interpolation of the
+  fluid (solver/fields.py) at the points, its sums accumulated piece by piece
+  (solver/interpolation.py ``ShepardSums``);
+- ``sum(fn, names)``: the sum over the pieces of ``fn(piece)`` (an array), added in piece order;
+- ``max(fn, names)``: the same with the elementwise maximum;
+- ``select(fn, names)``: the rows where ``fn(piece)`` is True, for small subsets (e.g. the wall
+  particles of a cylinder and the fluid next to them).
+
+Every piece is the same whatever the rank count, and so is every such result: bitwise the same on
+1, 2 or 3 ranks and when computed again from the snapshot's file (:class:`FileSnapshot`, used for
+the summary's figures and on resume). The results are on rank 0 only: the outputs and the case's
+``profiles`` run there, while the other ranks :meth:`serve` the pieces until rank 0 ``close``\\ s.
+
+A dict of whole columns (the tests' snapshots) is wrapped by :func:`as_snapshot` and gives the same
+pieces; ``snap["time"]`` and ``snap["step"]`` work on every kind.
+"""
+import h5py
+import numpy as np
+
+from solver.parallel.pieces import PieceStream, Rows
+
+# (snapshot key) of every column, in the order of solver/particle_files.py COLUMNS
+COLUMN_KEYS = ("id", "kind", "position", "velocity", "density", "pressure", "mass", "h")
+
+
+class Snapshot:
+    """One output time: ``time``, ``step``, ``count`` (rows on every rank) and its pieces."""
+
+    def __init__(self, time, step, stream, count):
+        self.time, self.step, self.stream, self.count = float(time), int(step), stream, int(count)
+
+    def __getitem__(self, key):
+        if key == "time":
+            return self.time
+        if key == "step":
+            return self.step
+        raise KeyError(f"{key!r}: a snapshot's columns come in pieces (each, sum, select, "
+                       "interpolate_fluid); see solver/snapshots.py")
+
+    def each(self, names, fn):
+        """fn(piece) for every piece, in id order (rank 0); ``piece``: key -> rows, 'id' included."""
+        self.stream.each(names, fn)
+
+    def serve(self):
+        """On the ranks other than 0: send the pieces rank 0 asks for until it closes."""
+        self.stream.serve()
+
+    def close(self):
+        self.stream.close()
+
+    # -- built on each ---------------------------------------------------------------------------
+    def sum(self, fn, names):
+        """sum over the pieces of np.asarray(fn(piece)), in piece order."""
+        return self._fold(fn, names, np.add)
+
+    def max(self, fn, names):
+        """Elementwise maximum over the pieces of fn(piece)."""
+        return self._fold(fn, names, np.maximum)
+
+    def _fold(self, fn, names, op):
+        total = []
+
+        def add(piece):
+            value = np.asarray(fn(piece), dtype=np.float64)
+            total.append(value if not total else op(total.pop(), value))
+
+        self.each(names, add)
+        if not total:
+            raise ValueError("the snapshot has no rows")
+        return total[0]
+
+    def select(self, fn, names):
+        """The rows (key -> array, sorted by id) where fn(piece) is True."""
+        names = tuple(dict.fromkeys(("id", *names)))
+        parts = {name: [] for name in names}
+
+        def keep(piece):
+            mask = np.asarray(fn(piece), dtype=bool)
+            for name in names:
+                parts[name].append(piece[name][mask])
+
+        self.each(names, keep)
+        return {name: np.concatenate(p) for name, p in parts.items()}
+
+    def interpolate_fluid(self, points, kernel_id, h, domain=None, names=("u", "v", "p", "rho")):
+        """Fields ``names`` (of u, v, p, rho) of the fluid particles at ``points`` (M, 2), Shepard-
+        normalised (solver/fields.py): dict name -> (M,); NaN where no fluid particle is in reach."""
+        from solver.fields import fluid_sources
+        from solver.interpolation import ShepardSums
+
+        sums = ShepardSums(points, len(names), h, kernel_id)
+        fluid = []
+        keys = ["kind", "position", "mass", "density"]
+        keys += ["velocity"] if {"u", "v"} & set(names) else []
+        keys += ["pressure"] if "p" in names else []
+
+        def add(piece):
+            x, vol, rows, originals = fluid_sources(piece, h, domain)
+            fluid.append(originals)
+            columns = {"u": lambda: piece["velocity"][:, 0], "v": lambda: piece["velocity"][:, 1],
+                       "p": lambda: piece["pressure"], "rho": lambda: piece["density"]}
+            values = np.column_stack([np.asarray(columns[n](), dtype=np.float64)[rows] for n in names])
+            sums.add(x, vol, values)
+
+        self.each(keys, add)
+        if not sum(fluid):
+            raise ValueError("snapshot holds no fluid particles to interpolate")
+        out = sums.values()
+        return {name: out[:, k] for k, name in enumerate(names)}
+
+
+class DictSnapshot(Snapshot):
+    """A snapshot dict of whole columns sorted by id (one process); its columns stay readable."""
+
+    def __init__(self, snap):
+        from solver.output import check_snapshot
+
+        check_snapshot(snap)
+        self.arrays = snap
+        columns = {key: np.asarray(snap[key]) for key in COLUMN_KEYS}
+        super().__init__(snap["time"], snap["step"], PieceStream(Rows(columns, columns["id"])),
+                         len(columns["id"]))
+
+    def __getitem__(self, key):
+        return self.arrays[key]
+
+    def __contains__(self, key):
+        return key in self.arrays
+
+
+def as_snapshot(snap):
+    """A Snapshot as it is, a dict of whole columns wrapped (:class:`DictSnapshot`)."""
+    return snap if isinstance(snap, Snapshot) else DictSnapshot(snap)
+
+
+def of_columns(columns, time=0.0, step=0):
+    """A Snapshot of a dict of whole columns (one process; 'id' among them, any order)."""
+    columns = {key: np.asarray(a) for key, a in columns.items()}
+    return Snapshot(time, step, PieceStream(Rows(columns, columns["id"])), len(columns["id"]))
+
+
+def of_model(model, time, step, piece_rows=None):
+    """The model's particles at this moment, on every rank (collective; no rows copied): rank 0
+    consumes the pieces, the other ranks ``serve`` them."""
+    n, p = model.n_own, model.p
+    columns = {"id": p.id[:n], "kind": p.kind[:n], "position": p.x[:n], "velocity": p.v[:n],
+               "density": p.rho[:n], "pressure": p.p[:n], "mass": p.m[:n], "h": p.h[:n]}
+    return of_rows(columns, model.halo, time, step, piece_rows)
+
+
+def of_rows(columns, halo, time, step, piece_rows=None):
+    """A Snapshot of the named owned columns of every rank (``halo``: its comm under MPI)."""
+    comm = halo.comm if halo.size > 1 else None
+    stream = PieceStream(Rows(columns, columns["id"]), comm, piece_rows)
+    return Snapshot(time, step, stream, halo.sum(len(columns["id"])))
+
+
+class FileSnapshot(Snapshot):
+    """A snapshot read from its file (particles/NNNNNN.h5) a piece at a time."""
+
+    def __init__(self, path):
+        from solver.particle_files import COLUMNS
+
+        self.path = path
+        self.datasets = {key: name for key, name, *_ in COLUMNS}
+        with h5py.File(path, "r") as f:
+            time, step = float(f.attrs["time"]), int(f.attrs["step"])
+            ids = f["id"][...]
+        super().__init__(time, step, _FileStream(self, ids), len(ids))
+
+
+class _FileStream(PieceStream):
+    """The pieces of a snapshot file: row slices, since its rows are sorted by id."""
+
+    def __init__(self, snap, ids):
+        super().__init__(Rows({"id": ids}, ids))
+        self.snap = snap
+
+    def each(self, names, fn):
+        names = tuple(dict.fromkeys(("id", *names)))
+        ids = self.rows.ids
+        with h5py.File(self.snap.path, "r") as f:
+            for k in range(self.pieces):
+                a, b = np.searchsorted(ids, [k * self.piece_rows, (k + 1) * self.piece_rows])
+                fn({key: f[self.snap.datasets[key]][a:b] for key in names})
