@@ -54,6 +54,8 @@ append can damage them, and `--resume` rewrites them from the particle snapshots
 import json
 import math
 import os
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -140,6 +142,7 @@ class Outputs:
         self.profiles = TimeSeriesFile(self.dir / PROFILES)
         self._written = []
         self._finished = False
+        self.phase_seconds = []
         self._start(keep)
 
     @property
@@ -163,27 +166,43 @@ class Outputs:
     # -- per snapshot -------------------------------------------------------------------------------
     def snapshot(self, snap):
         """Append one output time to every data file; returns the snapshot's own file. ``snap``: a
-        solver.snapshots.Snapshot (its rows come in pieces) or a dict of whole columns."""
+        solver.snapshots.Snapshot (its rows come in pieces) or a dict of whole columns. The wall
+        seconds of each part go to ``phase_seconds`` (one dict per snapshot)."""
         from solver.snapshots import as_snapshot
 
         if self._finished:
             raise RuntimeError("snapshot() after finish()")
         snap = as_snapshot(snap)
-        index = self.particles.append(snap)
+        self.phase_seconds.append({})
+        with self._phase("particles"):
+            index = self.particles.append(snap)
         self._derived(snap)
         return self.particles.path(index)
 
+    @contextmanager
+    def _phase(self, name):
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            if self.phase_seconds:
+                self.phase_seconds[-1][name] = time.perf_counter() - start
+
     def _derived(self, snap):
-        fields = grid_fields(snap, self.run)
-        frame = self.run.case.profiles(snap, self.run)
+        with self._phase("fields"):
+            fields = grid_fields(snap, self.run)
+        with self._phase("profiles"):
+            frame = self.run.case.profiles(snap, self.run)
         times = np.asarray([float(snap["time"])])
-        if self.fields.count == 0:
-            vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
-        vtkhdf.append(self.dir / VTKHDF, snap)
-        self.fields.append(fields_dataset(times, [fields], self.params_json, self.attrs))
-        profiles = self.run.case.profiles_dataset(times, [frame], self.run)
-        profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
-        self.profiles.append(profiles)
+        with self._phase("vtkhdf"):
+            if self.fields.count == 0:
+                vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
+            vtkhdf.append(self.dir / VTKHDF, snap)
+        with self._phase("netcdf"):
+            self.fields.append(fields_dataset(times, [fields], self.params_json, self.attrs))
+            profiles = self.run.case.profiles_dataset(times, [frame], self.run)
+            profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
+            self.profiles.append(profiles)
         for name in (VTKHDF, FIELDS, PROFILES):
             self._note(self.dir / name)
 

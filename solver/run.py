@@ -96,6 +96,8 @@ class Writers:
         params = run.params
         self.density = DensityRange(model)
         self.snapshot_seconds = []  # wall time of each snapshot (gather, files, diagnostics)
+        self.checkpoint_seconds = []  # rank 0's wall time of each checkpoint
+        self.largest_received = 0  # the most rows of other ranks rank 0 held at once (a piece)
         self.output_error, self.last_written = None, None  # the first failed write; the last good one
         self.recent = Recent(run.case.summary_window(params))
         keep = resume[1]["snapshots"] if resume else 0
@@ -123,6 +125,7 @@ class Writers:
         else:
             try:
                 path = self.outputs.snapshot(snap)
+                self.largest_received = max(self.largest_received, snap.stream.largest_received)
                 self.recent.add(float(snap["time"]), path)
                 self.last_written = sim.time
             except OSError as exc:  # a full disk, a lost mount: stop cleanly on every rank
@@ -150,6 +153,7 @@ class Writers:
         if not self.root:
             rows.serve()
             return
+        start = clock.perf_counter()
         state = {"time": sim.time, "step": sim.step, "snapshots": self.regular,
                  "output_count": self.output.count, "checkpoint_count": self.checkpoints.count,
                  "integrator": self.sim.integrator.state(), "density_range": [self.density.low,
@@ -160,6 +164,7 @@ class Writers:
             checkpoint.write(self.dir / checkpoint.NAME, rows, state)
         finally:
             rows.close()
+        self.checkpoint_seconds.append(clock.perf_counter() - start)
 
     def restore(self, state):
         """Continue the clock, the schedules, the integrator and the figures' window."""
@@ -185,6 +190,10 @@ class Writers:
         summary = make_summary(self.sim, self.model, self.run, self.density, self.recent.snaps,
                                state, message, VERSION)
         summary["output"] = output_figures(self.model.halo, self.snapshot_seconds, self.sim.wall_seconds)
+        if self.root:
+            summary["output"]["phase_seconds"] = self.outputs.phase_seconds
+            summary["output"]["checkpoint_seconds"] = self.checkpoint_seconds
+            summary["output"]["largest_piece_received_rows"] = self.largest_received
         if self.root:
             try:  # after a failed write these may fail too: the run's state is said all the same
                 summary["files"] = [Path(f).name for f in self.outputs.finish(summary)]
