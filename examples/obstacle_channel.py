@@ -94,8 +94,14 @@ def layout(params, geom):
 
 # --- diagnostics ----------------------------------------------------------------------------------
 def profiles(snap, run):
-    fluid = np.asarray(snap["kind"]) == FLUID
-    mean_u = float(np.asarray(snap["velocity"])[fluid, 0].mean())
+    """The snapshot's rows come in pieces (solver/snapshots.py): sum over them, then divide."""
+
+    def count_and_u(piece):
+        fluid = piece["kind"] == FLUID
+        return [fluid.sum(), piece["velocity"][fluid, 0].sum()]
+
+    count, u_sum = snap.sum(count_and_u, ["kind", "velocity"])
+    mean_u = float(u_sum / count)
     return {"mean_velocity": mean_u,
             "permeability": run.params["nu"] * mean_u / run.params["body_force"]}
 

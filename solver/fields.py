@@ -1,7 +1,8 @@
 """Particle fields on a regular grid (the contents of ``fields.nc``).
 
 The fluid particles' u, v, p and rho are interpolated with Shepard-normalised SPH sums
-(:func:`solver.interpolation.interpolate`, volumes m/rho, the run's kernel and h0) onto a cell-centred
+(:class:`solver.interpolation.ShepardSums`, volumes m/rho, the run's kernel and h0, the particles
+added in id order a piece of the snapshot at a time: solver/snapshots.py) onto a cell-centred
 grid over the case's fluid region (``Domain.fluid_lower`` to ``fluid_upper``; one period along a
 periodic axis):
 

@@ -151,8 +151,9 @@ class Model:
         self.agreed_displacement = None
 
     def snapshot(self, time, step):
-        """The particles of every rank as an output snapshot on rank 0, rows sorted by id (None on
-        the other ranks)."""
+        """The particles of every rank as a snapshot dict on rank 0, rows sorted by id (None on
+        the other ranks): a gather of every row, for tests and tools. The run's outputs use
+        ``solver.snapshots.of_model``, which hands rank 0 the rows in bounded pieces instead."""
         if self.halo.size == 1:  # one copy of the owned rows, straight into id order
             own = self.p.take(np.argsort(self.p.id[:self.n_own], kind="stable"))
         else:

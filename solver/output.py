@@ -2,7 +2,8 @@
 
 Every file below lies in the output directory DIR. SI units throughout unless a name says otherwise.
 Appending a snapshot writes that snapshot only: the bytes written per snapshot do not grow with the
-number of snapshots before it.
+number of snapshots before it. The writer receives the rows in bounded pieces in id order
+(solver/snapshots.py), never a whole snapshot.
 
 ``particles.h5`` (HDF5, h5py) - every particle at every output time (``solver/particle_files.py``).
     Root attributes: ``parameters`` (JSON string of every resolved parameter), ``version`` (solver
@@ -24,7 +25,8 @@ number of snapshots before it.
     on a regular grid. Dims (time, y, x), ``time`` unlimited; variables ``u``, ``v`` (m/s), ``p``
     (Pa), ``rho`` (kg/m^3), each with ``units`` and ``long_name``; coordinates ``time`` (s), ``y``,
     ``x`` (m). Values are SPH interpolations (Shepard-normalised, volumes m/rho, the run's kernel and
-    h0) of the FLUID particles only. Grid: ``fields_resolution`` points across ``length`` (0: the
+    h0) of the FLUID particles only, summed particle by particle in id order (bitwise the same on
+    any rank count). Grid: ``fields_resolution`` points across ``length`` (0: the
     particle ``resolution``), cell-centred over the case's fluid region (one period along a periodic
     axis, periodic images included; see ``solver/fields.py``). A grid point with no fluid particle
     within 2h holds NaN. Global attributes: ``parameters`` (JSON), ``case``, ``version``,

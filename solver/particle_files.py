@@ -108,10 +108,10 @@ class ParticleFiles:
         atomic_write(self.dir / INDEX, write)
 
 
-def write_column(group, name, data, units):
-    """One snapshot dataset with its ``units`` attribute."""
-    dataset = group.create_dataset(name, data=data)
-    dataset.attrs["units"] = units
+def write_rows(dataset, key, start, piece):
+    """Rows start.. of one snapshot dataset from the column ``key`` of a piece."""
+    data = np.asarray(piece[key], dtype=dataset.dtype)
+    dataset[start:start + len(data)] = data
 
 
 class PieceWriter:
@@ -135,7 +135,7 @@ class PieceWriter:
         if self.rows + n > self.count:
             raise ValueError(f"snapshot has more rows than its count {self.count}")
         for key, ds in self.datasets.items():
-            ds[self.rows:self.rows + n] = np.asarray(piece[key], dtype=ds.dtype)
+            write_rows(ds, key, self.rows, piece)
         self.rows, self.last = self.rows + n, ids[-1]
 
     def check_complete(self):

@@ -41,7 +41,8 @@ def run_case(run, out_dir, progress_bar=True, resume=None):
     is kept). ``resume``: the (arrays, state) of a checkpoint (solver.resume.load) to continue from.
 
     Under mpiexec with several ranks every rank runs this on its strip (solver/parallel/strips.py);
-    rank 0 gathers the snapshots and alone writes the files and the progress. An exception on one
+    rank 0 alone writes the files and the progress, taking the snapshots' and checkpoints' rows
+    from every rank in bounded pieces (solver/snapshots.py), never all at once. An exception on one
     rank ends every rank (MPI_Abort) with that rank's message.
     """
     from solver.parallel.strips import Strips, guarded, world_from_environment

@@ -23,15 +23,25 @@ Optional (defaults in brackets)
                                   K rho nu U / L_v, for the sound-speed rule [(1, the length scale)].
     ``body_force(params)``        (fx, fy) body force per unit mass on the fluid, m/s^2 [(0, 0)].
     ``profiles(snap, run)``       one snapshot's diagnostics: a dict of arrays and numbers [none].
+                                  ``snap`` is a ``solver.snapshots.Snapshot``: no process holds its
+                                  rows at once; ``snap["time"]``, ``snap["step"]``, and what it
+                                  builds from its pieces in id order: ``interpolate_fluid(points,
+                                  kernel_id, h, domain, names)`` (Shepard, solver/fields.py),
+                                  ``sum(fn, names)`` and ``max(fn, names)`` of ``fn(piece)`` (a
+                                  piece: a dict of rows), ``select(fn, names)`` (a small subset of
+                                  rows). Results are the same on any rank count; the case never
+                                  sees MPI (it runs on rank 0 while the others serve the pieces).
+                                  A dict of whole columns is accepted too (``as_snapshot``).
     ``profiles_dataset(times, frames, run)``  the ``profiles.nc`` xarray Dataset of those dicts
                                   [the output times only].
     ``figures(snaps, run)``       the headline figures for ``summary.json`` from the last snapshots
-                                  (those of the last ``summary_window(params)`` seconds) [the time].
+                                  (those of the last ``summary_window(params)`` seconds, read from
+                                  their files a piece at a time: Snapshots as for ``profiles``) [the time].
     ``summary_window(params)``    simulated seconds of snapshots that ``figures`` receives [0: the last].
     ``plots(fields, profiles, run)``  {png name: matplotlib Figure} from the fields.nc and profiles.nc
                                   Datasets [none].
 ``run`` is the frozen run configuration (``solver.config.RunConfig``: every parameter and derived
-value). A snapshot is a dict of numpy arrays sorted by particle id (see ``solver.output``).
+value). A snapshot's rows are sorted by particle id (see ``solver.output`` and ``solver.snapshots``).
 
 Nothing outside ``solver/cases/`` names a case: the solver, the job layer and the service ask the
 case through this wrapper.

@@ -210,14 +210,14 @@ def test_finish_writes_summary_and_pngs(poiseuille_run, cavity_run):
 def test_interrupted_snapshot_leaves_last_good_files(tmp_path, monkeypatch, poiseuille_run):
     _, params, snaps, _, _ = poiseuille_run
     out, _ = run_writer(tmp_path, resolve("poiseuille", params), snaps[:2], finish=False)
-    real = particle_files.write_column
+    real = particle_files.write_rows
 
-    def failing(group, key, data, units):
+    def failing(dataset, key, start, piece):
         if key == "density":  # the third snapshot's file fails half-way
             raise OSError("disk full (simulated)")
-        real(group, key, data, units)
+        real(dataset, key, start, piece)
 
-    monkeypatch.setattr(particle_files, "write_column", failing)
+    monkeypatch.setattr(particle_files, "write_rows", failing)
     with pytest.raises(OSError, match="simulated"):
         out.snapshot(snaps[2])
     # The abandoned writer left valid files under the final names, with the two good snapshots.
@@ -228,7 +228,7 @@ def test_interrupted_snapshot_leaves_last_good_files(tmp_path, monkeypatch, pois
         assert ds.sizes["time"] == 2
     assert not list(tmp_path.glob("*.tmp")) and not list(tmp_path.glob(".*.tmp"))
     # the writer recovers: the next snapshot gets the next number
-    monkeypatch.setattr(particle_files, "write_column", real)
+    monkeypatch.setattr(particle_files, "write_rows", real)
     out.snapshot(snaps[2])
     with h5py.File(tmp_path / "particles.h5", "r") as f:
         assert list(f["snapshots"]) == ["000000", "000001", "000002"]
