@@ -228,8 +228,13 @@ class Outputs:
         if self.count:
             from solver.plots import make_figures, save_png
 
-            for name, fig in make_figures(self.run, self.fields_dataset(), self.profiles_dataset()).items():
-                self._publish(name, lambda tmp, fig=fig: save_png(fig, tmp))
+            import xarray as xr
+
+            # opened lazily: a plot reads the times it draws, not all of fields.nc (GBs at scale)
+            with xr.open_dataset(self.dir / FIELDS, engine="h5netcdf") as fields, \
+                    xr.open_dataset(self.dir / PROFILES, engine="h5netcdf") as profiles:
+                for name, fig in make_figures(self.run, fields, profiles).items():
+                    self._publish(name, lambda tmp, fig=fig: save_png(fig, tmp))
         names = [p.name for p in self._written] + [SUMMARY]
         self._publish(SUMMARY, lambda tmp: self._dump_json(tmp, {**summary, "files": names}))
         self._finished = True
