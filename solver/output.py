@@ -174,6 +174,8 @@ class Outputs:
 
         if self._finished:
             raise RuntimeError("snapshot() after finish()")
+        if isinstance(snap, dict):
+            check_snapshot(snap)
         snap = as_snapshot(snap)
         self.phase_seconds.append({})
         with self._phase("particles"):
