@@ -157,3 +157,30 @@ def test_one_dimensional_values_give_one_column():
     x, vol = lattice(5, 5)
     out = interpolate(np.array([[0.25, 0.25]]), x, vol, np.ones(len(x)), 0.13, CUBIC_SPLINE)
     assert out.shape == (1, 1) and out[0, 0] == 1.0
+
+
+@pytest.mark.parametrize("name", KERNELS)
+def test_sums_particle_by_particle_match_the_cell_order_sums_and_do_not_depend_on_the_batches(name):
+    """ShepardSums (the outputs' form: particles added in id order, a piece at a time) gives the
+    interpolation of ``interpolate`` to round-off, NaN at the same points, and bitwise the same
+    values whatever batches the particles come in."""
+    from solver.interpolation import ShepardSums
+
+    kernel, hdx = KERNELS[name]
+    rng = np.random.RandomState(3)
+    x = rng.uniform(0.0, 1.0, (500, 2))
+    vol = rng.uniform(0.5, 1.5, 500) * 1e-2 / 5
+    pts = rng.uniform(-0.1, 1.1, (300, 2))
+    h = hdx * 0.05
+    values = np.column_stack([linear(x), np.sin(3 * x[:, 0])])
+    whole = ShepardSums(pts, 2, h, kernel)
+    whole.add(x, vol, values)
+    pieces = ShepardSums(pts, 2, h, kernel)
+    for a, b in ((0, 7), (7, 200), (200, 201), (201, 500)):
+        pieces.add(x[a:b], vol[a:b], values[a:b])
+    assert np.array_equal(whole.values(), pieces.values(), equal_nan=True)
+    reference = interpolate(pts, x, vol, values, h, kernel)
+    assert np.array_equal(np.isnan(reference), np.isnan(whole.values()))
+    ok = np.isfinite(reference)
+    assert ok[:, 0].sum() > 250
+    np.testing.assert_allclose(whole.values()[ok], reference[ok], rtol=1e-13, atol=1e-15)
