@@ -78,14 +78,14 @@ def fluid_sources(piece, h, domain=None):
     return x, vol, rows, originals
 
 
-def interpolate_fluid(snap, points, kernel_id, h, domain=None, names=FIELD_NAMES):
+def interpolate_fluid(snap, points, kernel_id, h, domain=None, names=FIELD_NAMES, axes=None):
     """Fields ``names`` (from u, v, p, rho) of the fluid particles at ``points`` (M, 2): dict of (M,).
 
     ``snap``: a solver.snapshots.Snapshot (or a dict of whole columns); the sums run over its
     pieces in id order, so the result is the same on any rank count (solver/snapshots.py)."""
     from solver.snapshots import as_snapshot
 
-    return as_snapshot(snap).interpolate_fluid(points, kernel_id, h, domain, names)
+    return as_snapshot(snap).interpolate_fluid(points, kernel_id, h, domain, names, axes)
 
 
 def grid_fields(snap, run):
@@ -94,9 +94,7 @@ def grid_fields(snap, run):
     Returns dict(x=(nx,), y=(ny,), u=, v=, p=, rho= (ny, nx) arrays indexed [y, x]), SI units.
     """
     xs, ys = grid_axes(run.params, run.domain)
-    gx, gy = np.meshgrid(xs, ys)
-    points = np.column_stack([gx.ravel(), gy.ravel()])
-    values = interpolate_fluid(snap, points, run.kernel_id, run.h0, run.domain)
+    values = interpolate_fluid(snap, None, run.kernel_id, run.h0, run.domain, axes=(xs, ys))
     out = {"x": xs, "y": ys}
     out.update({name: values[name].reshape(len(ys), len(xs)) for name in FIELD_NAMES})
     return out

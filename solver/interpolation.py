@@ -98,15 +98,52 @@ def _scatter(points, porder, pstart, origin, cell, ncx, ncy, x, vol, values, h, 
                         acc[q, k] += wv * values[j, k]
 
 
+@njit(cache=True)
+def _scatter_grid(xs, ys, x, vol, values, h, kernel, dim, acc, sw):
+    """:func:`_scatter` onto the points of a regular grid (xs along x, ys along y, point iy * nx +
+    ix): a particle's points in reach are an index box, no cell lists; the same sums, bitwise."""
+    s = norm(kernel, dim)
+    nv = values.shape[1]
+    nx, ny = xs.shape[0], ys.shape[0]
+    reach = SUPPORT * h
+    sx = (xs[-1] - xs[0]) / (nx - 1) if nx > 1 else 1.0
+    sy = (ys[-1] - ys[0]) / (ny - 1) if ny > 1 else 1.0
+    for j in range(x.shape[0]):
+        # one index of margin each side: the exact distance test below decides
+        ix0 = max(0, int(np.floor((x[j, 0] - reach - xs[0]) / sx)) - 1)
+        ix1 = min(nx - 1, int(np.ceil((x[j, 0] + reach - xs[0]) / sx)) + 1)
+        iy0 = max(0, int(np.floor((x[j, 1] - reach - ys[0]) / sy)) - 1)
+        iy1 = min(ny - 1, int(np.ceil((x[j, 1] + reach - ys[0]) / sy)) + 1)
+        for iy in range(iy0, iy1 + 1):
+            dy = ys[iy] - x[j, 1]
+            for ix in range(ix0, ix1 + 1):
+                dx = xs[ix] - x[j, 0]
+                r = (dx * dx + dy * dy) ** 0.5
+                if r >= reach:
+                    continue
+                q = iy * nx + ix
+                wv = vol[j] * w(kernel, r, h, s, dim)
+                sw[q] += wv
+                for k in range(nv):
+                    acc[q, k] += wv * values[j, k]
+
+
 class ShepardSums:
     """The numerator and denominator of the Shepard interpolation at fixed points, accumulated
     from batches of particles (``add``) in the order given; ``values()`` is then the interpolation,
     NaN where no particle was within the support. Fed the particles in one batch, or in id order in
     any batches, the result is the same bitwise (each point's sums are sequential)."""
 
-    def __init__(self, points, columns, h, kernel_id):
-        self.points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    def __init__(self, points, columns, h, kernel_id, axes=None):
+        """``axes`` (xs, ys): the points are the regular grid np.meshgrid(xs, ys) (raveled), summed
+        without cell lists (``points`` may then be None)."""
         self.h, self.kernel_id = float(h), int(kernel_id)
+        self.axes = None if axes is None else tuple(np.ascontiguousarray(a, dtype=np.float64) for a in axes)
+        if self.axes is not None:
+            m = len(self.axes[0]) * len(self.axes[1])
+            self.acc, self.sw = np.zeros((m, columns)), np.zeros(m)
+            return
+        self.points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         m = self.points.shape[0]
         self.acc = np.zeros((m, columns))
         self.sw = np.zeros(m)
@@ -124,14 +161,18 @@ class ShepardSums:
     def add(self, x, vol, values):
         if len(x) == 0:
             return
-        g = self.grid
         values = np.ascontiguousarray(np.asarray(values, dtype=np.float64).reshape(len(x), -1))
+        if self.axes is not None:
+            _scatter_grid(*self.axes, np.ascontiguousarray(x, dtype=np.float64),
+                          np.ascontiguousarray(vol, dtype=np.float64), values, self.h, self.kernel_id, 2,
+                          self.acc, self.sw)
+            return
+        g = self.grid
         _scatter(self.points, self.order, self.start, g.origin, g.cell, g.shape[0], g.shape[1],
                  np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(vol, dtype=np.float64),
                  values, self.h, self.kernel_id, 2, self.acc, self.sw)
 
     def values(self):
         out = np.full(self.acc.shape, np.nan)
-        ok = self.sw > 0.0
-        out[ok] = self.acc[ok] / self.sw[ok, None]
+        np.divide(self.acc, self.sw[:, None], out=out, where=self.sw[:, None] > 0.0)
         return out

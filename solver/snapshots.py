@@ -88,13 +88,15 @@ class Snapshot:
         self.each(names, keep)
         return {name: np.concatenate(p) for name, p in parts.items()}
 
-    def interpolate_fluid(self, points, kernel_id, h, domain=None, names=("u", "v", "p", "rho")):
+    def interpolate_fluid(self, points, kernel_id, h, domain=None, names=("u", "v", "p", "rho"),
+                          axes=None):
         """Fields ``names`` (of u, v, p, rho) of the fluid particles at ``points`` (M, 2), Shepard-
-        normalised (solver/fields.py): dict name -> (M,); NaN where no fluid particle is in reach."""
+        normalised (solver/fields.py): dict name -> (M,); NaN where no fluid particle is in reach.
+        ``axes`` (xs, ys): the points are np.meshgrid(xs, ys), raveled (a faster sum, the same)."""
         from solver.fields import fluid_sources
         from solver.interpolation import ShepardSums
 
-        sums = ShepardSums(points, len(names), h, kernel_id)
+        sums = ShepardSums(points, len(names), h, kernel_id, axes)
         fluid = []
         keys = ["kind", "position", "mass", "density"]
         keys += ["velocity"] if {"u", "v"} & set(names) else []
