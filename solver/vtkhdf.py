@@ -21,7 +21,7 @@ POINT_DATA = (("id", "id", np.int64, 1), ("kind", "kind", np.int8, 1),
               ("pressure", "pressure", np.float64, 1), ("mass", "mass", np.float64, 1),
               ("h", "smoothing_length", np.float64, 1))
 NAME = "particles.vtkhdf"
-CHUNK_CACHE = 64 * 2**20  # bytes: a piece straddles two chunks of each dataset; keep both in cache
+CHUNK_CACHE = 4 * 2**20  # bytes per dataset: the two chunks a piece straddles (1.5 MiB each at most)
 
 
 def _grow(dataset, values):
