@@ -178,20 +178,22 @@ class FileSnapshot(Snapshot):
         with h5py.File(path, "r") as f:
             time, step = float(f.attrs["time"]), int(f.attrs["step"])
             ids = f["id"][...]
-        super().__init__(time, step, _FileStream(self, ids), len(ids))
+        super().__init__(time, step, _FileStream(path, self.datasets, ids), len(ids))
 
 
 class _FileStream(PieceStream):
-    """The pieces of a snapshot file: row slices, since its rows are sorted by id."""
+    """The pieces of a snapshot file: row slices, since its rows are sorted by id. (It holds no
+    reference to its snapshot: a cycle would keep each file's ids alive until a garbage
+    collection, 24 MB a snapshot at a million particles, and a summary window reads dozens.)"""
 
-    def __init__(self, snap, ids):
+    def __init__(self, path, datasets, ids):
         super().__init__(Rows({"id": ids}, ids))
-        self.snap = snap
+        self.path, self.datasets = path, datasets
 
     def each(self, names, fn):
         names = tuple(dict.fromkeys(("id", *names)))
         ids = self.rows.ids
-        with h5py.File(self.snap.path, "r") as f:
+        with h5py.File(self.path, "r") as f:
             for k in range(self.pieces):
                 a, b = np.searchsorted(ids, [k * self.piece_rows, (k + 1) * self.piece_rows])
-                fn({key: f[self.snap.datasets[key]][a:b] for key in names})
+                fn({key: f[self.datasets[key]][a:b] for key in names})
