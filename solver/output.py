@@ -2,7 +2,8 @@
 
 Every file below lies in the output directory DIR. SI units throughout unless a name says otherwise.
 Appending a snapshot writes that snapshot only: the bytes written per snapshot do not grow with the
-number of snapshots before it.
+number of snapshots before it. The writer receives the rows in bounded pieces in id order
+(solver/snapshots.py), never a whole snapshot.
 
 ``particles.h5`` (HDF5, h5py) - every particle at every output time (``solver/particle_files.py``).
     Root attributes: ``parameters`` (JSON string of every resolved parameter), ``version`` (solver
@@ -24,7 +25,8 @@ number of snapshots before it.
     on a regular grid. Dims (time, y, x), ``time`` unlimited; variables ``u``, ``v`` (m/s), ``p``
     (Pa), ``rho`` (kg/m^3), each with ``units`` and ``long_name``; coordinates ``time`` (s), ``y``,
     ``x`` (m). Values are SPH interpolations (Shepard-normalised, volumes m/rho, the run's kernel and
-    h0) of the FLUID particles only. Grid: ``fields_resolution`` points across ``length`` (0: the
+    h0) of the FLUID particles only, summed particle by particle in id order (bitwise the same on
+    any rank count). Grid: ``fields_resolution`` points across ``length`` (0: the
     particle ``resolution``), cell-centred over the case's fluid region (one period along a periodic
     axis, periodic images included; see ``solver/fields.py``). A grid point with no fluid particle
     within 2h holds NaN. Global attributes: ``parameters`` (JSON), ``case``, ``version``,
@@ -54,13 +56,15 @@ append can damage them, and `--resume` rewrites them from the particle snapshots
 import json
 import math
 import os
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from solver import vtkhdf
 from solver.fields import fields_dataset, grid_fields
-from solver.particle_files import COLUMNS, INDEX as PARTICLES, ParticleFiles, read_snapshot
+from solver.particle_files import COLUMNS, INDEX as PARTICLES, ParticleFiles
 from solver.timeseries import TimeSeriesFile
 
 FIELDS, PROFILES, SUMMARY, VTKHDF = "fields.nc", "profiles.nc", "summary.json", vtkhdf.NAME
@@ -140,6 +144,7 @@ class Outputs:
         self.profiles = TimeSeriesFile(self.dir / PROFILES)
         self._written = []
         self._finished = False
+        self.phase_seconds = []
         self._start(keep)
 
     @property
@@ -155,30 +160,53 @@ class Outputs:
             (self.dir / name).unlink(missing_ok=True)
         self.particles.start(keep)
         self._note(self.dir / PARTICLES)
+        from solver.snapshots import FileSnapshot
+
         for k in range(keep):
-            self._derived(read_snapshot(self.particles.path(k)))
+            self._derived(FileSnapshot(self.particles.path(k)))
 
     # -- per snapshot -------------------------------------------------------------------------------
     def snapshot(self, snap):
-        """Append one output time to every data file; returns the snapshot's own file."""
+        """Append one output time to every data file; returns the snapshot's own file. ``snap``: a
+        solver.snapshots.Snapshot (its rows come in pieces) or a dict of whole columns. The wall
+        seconds of each part go to ``phase_seconds`` (one dict per snapshot)."""
+        from solver.snapshots import as_snapshot
+
         if self._finished:
             raise RuntimeError("snapshot() after finish()")
-        check_snapshot(snap)
-        index = self.particles.append(snap)
+        if isinstance(snap, dict):
+            check_snapshot(snap)
+        snap = as_snapshot(snap)
+        self.phase_seconds.append({})
+        with self._phase("particles"):
+            index = self.particles.append(snap)
         self._derived(snap)
         return self.particles.path(index)
 
+    @contextmanager
+    def _phase(self, name):
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            if self.phase_seconds:
+                self.phase_seconds[-1][name] = time.perf_counter() - start
+
     def _derived(self, snap):
-        fields = grid_fields(snap, self.run)
-        frame = self.run.case.profiles(snap, self.run)
+        with self._phase("fields"):
+            fields = grid_fields(snap, self.run)
+        with self._phase("profiles"):
+            frame = self.run.case.profiles(snap, self.run)
         times = np.asarray([float(snap["time"])])
-        if self.fields.count == 0:
-            vtkhdf.create(self.dir / VTKHDF, len(snap["id"]), {"parameters": self.params_json, **self.attrs})
-        vtkhdf.append(self.dir / VTKHDF, snap)
-        self.fields.append(fields_dataset(times, [fields], self.params_json, self.attrs))
-        profiles = self.run.case.profiles_dataset(times, [frame], self.run)
-        profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
-        self.profiles.append(profiles)
+        with self._phase("vtkhdf"):
+            if self.fields.count == 0:
+                vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
+            vtkhdf.append(self.dir / VTKHDF, snap)
+        with self._phase("netcdf"):
+            self.fields.append(fields_dataset(times, [fields], self.params_json, self.attrs))
+            profiles = self.run.case.profiles_dataset(times, [frame], self.run)
+            profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
+            self.profiles.append(profiles)
         for name in (VTKHDF, FIELDS, PROFILES):
             self._note(self.dir / name)
 
@@ -202,8 +230,13 @@ class Outputs:
         if self.count:
             from solver.plots import make_figures, save_png
 
-            for name, fig in make_figures(self.run, self.fields_dataset(), self.profiles_dataset()).items():
-                self._publish(name, lambda tmp, fig=fig: save_png(fig, tmp))
+            import xarray as xr
+
+            # opened lazily: a plot reads the times it draws, not all of fields.nc (GBs at scale)
+            with xr.open_dataset(self.dir / FIELDS, engine="h5netcdf") as fields, \
+                    xr.open_dataset(self.dir / PROFILES, engine="h5netcdf") as profiles:
+                for name, fig in make_figures(self.run, fields, profiles).items():
+                    self._publish(name, lambda tmp, fig=fig: save_png(fig, tmp))
         names = [p.name for p in self._written] + [SUMMARY]
         self._publish(SUMMARY, lambda tmp: self._dump_json(tmp, {**summary, "files": names}))
         self._finished = True

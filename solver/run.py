@@ -41,7 +41,8 @@ def run_case(run, out_dir, progress_bar=True, resume=None):
     is kept). ``resume``: the (arrays, state) of a checkpoint (solver.resume.load) to continue from.
 
     Under mpiexec with several ranks every rank runs this on its strip (solver/parallel/strips.py);
-    rank 0 gathers the snapshots and alone writes the files and the progress. An exception on one
+    rank 0 alone writes the files and the progress, taking the snapshots' and checkpoints' rows
+    from every rank in bounded pieces (solver/snapshots.py), never all at once. An exception on one
     rank ends every rank (MPI_Abort) with that rank's message.
     """
     from solver.parallel.strips import Strips, guarded, world_from_environment
@@ -96,6 +97,8 @@ class Writers:
         params = run.params
         self.density = DensityRange(model)
         self.snapshot_seconds = []  # wall time of each snapshot (gather, files, diagnostics)
+        self.checkpoint_seconds = []  # rank 0's wall time of each checkpoint
+        self.largest_received = 0  # the most rows of other ranks rank 0 held at once (a piece)
         self.output_error, self.last_written = None, None  # the first failed write; the last good one
         self.recent = Recent(run.case.summary_window(params))
         keep = resume[1]["snapshots"] if resume else 0
@@ -111,36 +114,58 @@ class Writers:
             sim.add_callback("progress", self.progress.update, WallTimeInterval(1.0), at_end=True)
 
     def write(self, sim):
+        """A snapshot to every output file (collective): rank 0 writes, taking the rows from every
+        rank in bounded pieces (solver/snapshots.py); the other ranks serve their pieces."""
+        from solver.snapshots import of_model
+
         start = clock.perf_counter()
         self.density.update()
-        snap = self.model.snapshot(sim.time, sim.step)
-        if snap is not None:  # None: another rank writes the files
+        snap = of_model(self.model, sim.time, sim.step)
+        if not self.root:
+            snap.serve()
+        else:
             try:
                 path = self.outputs.snapshot(snap)
+                self.largest_received = max(self.largest_received, snap.stream.largest_received)
                 self.recent.add(float(snap["time"]), path)
                 self.last_written = sim.time
             except OSError as exc:  # a full disk, a lost mount: stop cleanly on every rank
                 if self.output_error is None:
                     self.output_error = exc
                 sim.request_stop()
+            finally:
+                snap.close()
         if not sim.ended:
             self.regular += 1
         self.snapshot_seconds.append(clock.perf_counter() - start)
 
     def checkpoint(self, sim):
-        """At checkpoint times, and at the end of a run stopped by a signal (to resume it)."""
+        """At checkpoint times, and at the end of a run stopped by a signal (to resume it). Rank 0
+        writes it from bounded pieces of every rank's rows, as the snapshots (collective)."""
         if sim.ended and sim.stopped_by != "interrupted":
             return
-        arrays = self.model.checkpoint_arrays()
-        if arrays is None:
+        from solver.snapshots import of_rows
+
+        m = self.model
+        n = m.n_own
+        columns = {name: getattr(m.p, name)[:n] for name in checkpoint.ARRAYS if name != "x_built"}
+        columns["x_built"] = m.x_built
+        rows = of_rows(columns, m.halo, sim.time, sim.step)
+        if not self.root:
+            rows.serve()
             return
+        start = clock.perf_counter()
         state = {"time": sim.time, "step": sim.step, "snapshots": self.regular,
                  "output_count": self.output.count, "checkpoint_count": self.checkpoints.count,
                  "integrator": self.sim.integrator.state(), "density_range": [self.density.low,
                                                                             self.density.high],
                  "parameters": dict(self.run.params), "case": self.run.case_name,
                  "case_source": self.run.case.source, "version": VERSION}
-        checkpoint.write(self.dir / checkpoint.NAME, arrays, state)
+        try:
+            checkpoint.write(self.dir / checkpoint.NAME, rows, state)
+        finally:
+            rows.close()
+        self.checkpoint_seconds.append(clock.perf_counter() - start)
 
     def restore(self, state):
         """Continue the clock, the schedules, the integrator and the figures' window."""
@@ -166,6 +191,10 @@ class Writers:
         summary = make_summary(self.sim, self.model, self.run, self.density, self.recent.snaps,
                                state, message, VERSION)
         summary["output"] = output_figures(self.model.halo, self.snapshot_seconds, self.sim.wall_seconds)
+        if self.root:
+            summary["output"]["phase_seconds"] = self.outputs.phase_seconds
+            summary["output"]["checkpoint_seconds"] = self.checkpoint_seconds
+            summary["output"]["largest_piece_received_rows"] = self.largest_received
         if self.root:
             try:  # after a failed write these may fail too: the run's state is said all the same
                 summary["files"] = [Path(f).name for f in self.outputs.finish(summary)]
@@ -226,22 +255,17 @@ class Recent:
 
 
 class SnapshotFiles(Sequence):
-    """Snapshot dicts read from their files on access (the last one kept once read)."""
+    """The snapshots of some files (solver.snapshots.FileSnapshot: read a piece at a time)."""
 
     def __init__(self, paths):
-        self.paths, self._last = list(paths), None
+        self.paths = list(paths)
 
     def __len__(self):
         return len(self.paths)
 
     def __getitem__(self, index):
-        from solver.particle_files import read_snapshot
+        from solver.snapshots import FileSnapshot
 
         if isinstance(index, slice):
             return SnapshotFiles(self.paths[index])
-        index = range(len(self.paths))[index]
-        if index == len(self.paths) - 1:
-            if self._last is None:
-                self._last = read_snapshot(self.paths[index])
-            return self._last
-        return read_snapshot(self.paths[index])
+        return FileSnapshot(self.paths[range(len(self.paths))[index]])
