@@ -190,9 +190,20 @@ def centrelines(snap, run):
     half = np.full_like(s, 0.5)
     vertical = np.column_stack([half, s]) * length
     horizontal = np.column_stack([s, half]) * length
-    u = interpolate_fluid(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"]
-    v = interpolate_fluid(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"]
+    u, v = centreline_velocities(snap, run, vertical, horizontal)
     return {"y_line": s, "u": u / lid, "x_line": s.copy(), "v": v / lid}
+
+
+def centreline_velocities(snap, run, vertical, horizontal):
+    """u at the points ``vertical`` and v at ``horizontal`` (m/s), by the first-order-consistent
+    fit of solver/interpolation_linear.py: a Shepard sum of the fluid particles alone is biased by
+    du/dy times the offset of its centroid next to the lid (0.014 U at Ghia's y = 0.9766, Re = 100,
+    50 x 50), which the linear fit removes."""
+    from solver.interpolation_linear import interpolate_fluid_linear
+
+    u = interpolate_fluid_linear(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"]
+    v = interpolate_fluid_linear(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"]
+    return u, v
 
 
 def snapshot_stream_function(snap, run):
@@ -246,9 +257,8 @@ def ghia_profiles(snap, run, re_ghia):
     yg, _, xg, _ = ghia_points(re_ghia)
     vertical = np.column_stack([np.full_like(yg, 0.5), yg]) * length
     horizontal = np.column_stack([xg, np.full_like(xg, 0.5)]) * length
-    u = interpolate_fluid(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"] / lid
-    v = interpolate_fluid(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"] / lid
-    return u, v
+    u, v = centreline_velocities(snap, run, vertical, horizontal)
+    return u / lid, v / lid
 
 
 def ghia_errors(u, v, re_ghia):

@@ -1,0 +1,112 @@
+"""First-order-consistent (moving-least-squares, linear basis) interpolation of particle fields.
+
+At a point r the field is fitted by f(r') ~ c_0 + c . (r' - r) in the kernel-weighted least-squares
+sense over the particles b within the support (Liu & Liu 2003, Smoothed Particle Hydrodynamics,
+sec. 3.2; the "MLS" correction of Dilts 1999, Int. J. Numer. Meth. Engng 44, 1115):
+
+    M(r) [c_0, c]^T = sum_b V_b W(r - r_b, h) P_b f_b,   M(r) = sum_b V_b W(r - r_b, h) P_b P_b^T,
+    P_b = [1, x_b - x, y_b - y],   f(r) = c_0,
+
+so linear fields are reproduced exactly on any particle arrangement. The Shepard sum of
+solver/interpolation.py (c = 0) reproduces constants only: where the particles in reach lie on one
+side of the point (next to a wall, of which only the fluid is summed), it returns the value at the
+particles' kernel-weighted centroid instead, off by grad f . (r_centroid - r). In the cavity at
+Re = 100, 50 x 50, Ghia's point y = 0.9766 l lies 0.6 dx below the lid where du/dy ~ 5 U/l: the
+Shepard sum read u 0.014 U low (averaged over the last l/U), this fit 0.005 U (measured on the same
+snapshots; every point farther from the walls changed by less than 0.001 U).
+
+Where M is (nearly) singular, fewer than three particles not on a line in reach, the point falls
+back to the Shepard value; points with no particle in reach get NaN, as in solver/interpolation.py.
+"""
+import numpy as np
+from numba import njit
+
+from solver.kernels import SUPPORT, norm, w
+from solver.neighbours import Grid, cell_of, sort_into_cells
+
+# Smallest det(M) / (sum V W)^3 (dimensionless in h^4) at which the linear fit is trusted.
+SINGULAR = 1e-6
+
+
+@njit(cache=True)
+def _solve3(m, b):
+    """x of the symmetric 3 x 3 system m x = b (Cramer's rule), first component only, and det m."""
+    det = (m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+           - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+           + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
+    num = (b[0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+           - m[0, 1] * (b[1] * m[2, 2] - m[1, 2] * b[2])
+           + m[0, 2] * (b[1] * m[2, 1] - m[1, 1] * b[2]))
+    return num, det
+
+
+@njit(cache=True)
+def _interpolate(points, x, vol, values, h, kernel, dim, origin, cell, ncx, ncy, order, start, out):
+    s = norm(kernel, dim)
+    nv = values.shape[1]
+    m = np.zeros((3, 3))
+    rhs = np.zeros((nv, 3))
+    for q in range(points.shape[0]):
+        cx = int(np.floor((points[q, 0] - origin[0]) / cell))
+        cy = int(np.floor((points[q, 1] - origin[1]) / cell))
+        m[:, :] = 0.0
+        rhs[:, :] = 0.0
+        for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for xx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = yy * ncx + xx
+                for a in range(start[c], start[c + 1]):
+                    j = order[a]
+                    dx = x[j, 0] - points[q, 0]
+                    dy = x[j, 1] - points[q, 1]
+                    r = (dx * dx + dy * dy) ** 0.5
+                    if r >= SUPPORT * h:
+                        continue
+                    wv = vol[j] * w(kernel, r, h, s, dim)
+                    basis = (1.0, dx / h, dy / h)  # in units of h: M stays well scaled
+                    for u in range(3):
+                        for t in range(3):
+                            m[u, t] += wv * basis[u] * basis[t]
+                        for k in range(nv):
+                            rhs[k, u] += wv * basis[u] * values[j, k]
+        sw = m[0, 0]
+        for k in range(nv):
+            if sw <= 0.0:
+                out[q, k] = np.nan
+                continue
+            num, det = _solve3(m, rhs[k])
+            if abs(det) > SINGULAR * sw * sw * sw:
+                out[q, k] = num / det
+            else:
+                out[q, k] = rhs[k, 0] / sw  # Shepard
+
+
+def interpolate_linear(points, x, vol, values, h, kernel_id):
+    """Values (N, k) carried by particles at x (N, 2) with volumes V, at points (M, 2), by the
+    linear moving-least-squares fit; returns (M, k)."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    values = np.ascontiguousarray(np.atleast_2d(values.T).T, dtype=np.float64)
+    lower = np.minimum(points.min(axis=0), x.min(axis=0)) - SUPPORT * h
+    upper = np.maximum(points.max(axis=0), x.max(axis=0)) + SUPPORT * h
+    grid = Grid(lower, upper, SUPPORT * h)
+    n = x.shape[0]
+    cx = np.empty(n, dtype=np.int64)
+    cy = np.empty(n, dtype=np.int64)
+    cell_of(x, n, grid.origin, grid.cell, grid.shape[0], grid.shape[1], cx, cy)
+    order, start = sort_into_cells(cx, cy, np.arange(n, dtype=np.int64), *grid.shape)
+    out = np.empty((points.shape[0], values.shape[1]))
+    _interpolate(points, x, np.ascontiguousarray(vol, dtype=np.float64), values, float(h), kernel_id,
+                 2, grid.origin, grid.cell, grid.shape[0], grid.shape[1], order, start, out)
+    return out
+
+
+def interpolate_fluid_linear(snap, points, kernel_id, h, names=("u", "v")):
+    """As solver.fields.interpolate_fluid (fluid particles only, velocities), by the linear fit."""
+    from solver.fields import fluid_particles
+
+    x, vol, rows = fluid_particles(snap, h)
+    velocity = np.asarray(snap["velocity"], dtype=np.float64)
+    columns = {"u": velocity[:, 0], "v": velocity[:, 1]}
+    values = np.column_stack([columns[name][rows] for name in names])
+    out = interpolate_linear(points, x, vol, values, h, kernel_id)
+    return {name: out[:, k] for k, name in enumerate(names)}
