@@ -74,6 +74,7 @@ def resolve(case, overrides: dict[str, Any] | None = None, ranks: int = 1,
     """The run configuration of ``case`` (a name, a case file path with ``files``, or a Case)."""
     case = get_case(case, files=files)
     values = check(case, overrides)
+    _run_times(case, values)
     dx = case.spacing(values)
     h0 = values["h_over_dx"] * dx
     h_max = h0 * (1.0 / RHO_BAND[0]) ** (1.0 / DIM) if values["variable_h"] else h0
@@ -97,6 +98,22 @@ def resolve(case, overrides: dict[str, Any] | None = None, ranks: int = 1,
                      kernel_id=KERNEL_IDS[values["kernel"]], c0=c0, wall_layers=layers, skin=skin, radius=radius,
                      domain=domain, max_ranks=most, ranks=ranks,
                      particles=case.estimate(values, geom))
+
+
+def _run_times(case, values):
+    """Replace 'auto' t_end / output_interval by the case's rule, then check them together."""
+    names = [name for name in ("t_end", "output_interval") if values[name] == AUTO]
+    if names:
+        rule = case.run_times(values)
+        if rule is None:
+            raise ParameterError(names[0], AUTO, f"a number: case {case.name!r} has no rule for it",
+                                 "cannot be derived:")
+        for name, value in zip(("t_end", "output_interval"), rule):
+            if name in names:
+                values[name] = value
+    if values["output_interval"] > values["t_end"]:
+        raise ParameterError("output_interval", values["output_interval"],
+                             f"at most t_end = {values['t_end']:g} s")
 
 
 def check_ranks(ranks, most, domain, radius):

@@ -115,8 +115,11 @@ TABLE: tuple[Param, ...] = (
     Param("rho0", float, 1000.0, "kg/m^3", "reference density of the fluid", 0.0, _INF, True),
     # resolution and run length
     Param("resolution", int, 40, "1", "fluid particles across `length`", 4, 2000),
-    Param("t_end", float, 1.0, "s", "simulated time to run to", 0.0, _INF, True),
-    Param("output_interval", float, 0.1, "s", "simulated time between snapshots", 0.0, _INF, True),
+    Param("t_end", float, 1.0, "s",
+          "simulated time to run to; auto: the case's rule (the cavity's follows Re)",
+          0.0, _INF, True, auto=True),
+    Param("output_interval", float, 0.1, "s",
+          "simulated time between snapshots; auto: the case's rule", 0.0, _INF, True, auto=True),
     Param("max_steps", int, 0, "1", "stop after this many steps (0: no limit)", 0, 10**9),
     Param("checkpoint_interval", float, 0.0, "s",
           "simulated time between checkpoints for --resume (0: at every snapshot)", 0.0, _INF),
@@ -145,10 +148,10 @@ TABLE: tuple[Param, ...] = (
     Param("wall_pressure", str, "continuity", "",
           "wall density: continuity (dynamic boundary) or extrapolated from the fluid (Adami 2012)",
           choices=("continuity", "extrapolated")),
-    Param("shifting", float, 0.0, "1",
+    Param("shifting", float, 1.0, "1",
           "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C), or C "
           "with shifting_form = delta_plus; 0: off", 0.0, 1e5),
-    Param("shifting_form", str, "skillen", "",
+    Param("shifting_form", str, "delta_plus", "",
           "particle shifting: skillen (Skillen et al. 2013, scaled by the local speed) or delta_plus "
           "(Sun et al. 2017: dr = -C 4 U h dt sum [1 + 0.2 (W/W(dx))^4] V0 grad W, U the reference "
           "speed; published C = 0.5-1)", choices=("skillen", "delta_plus")),
@@ -157,12 +160,12 @@ TABLE: tuple[Param, ...] = (
           "gradient (rho += dr . grad rho) or ale (Sun et al. 2019's ALE continuity over the "
           "shift, which also undoes the density the particle arrangement lent)",
           choices=("none", "gradient", "ale")),
-    Param("continuity_form", str, "plain", "",
+    Param("continuity_form", str, "renormalised", "",
           "continuity equation (density = continuity): plain (paper eq. 8) or renormalised "
           "(d rho_a/dt = rho_a sum_b V_b v_ab . L_a grad W: Randles & Libersky 1996's corrected "
           "divergence, exact for linear flows on any particle arrangement)",
           choices=("plain", "renormalised")),
-    Param("density_diffusion", str, "none", "",
+    Param("density_diffusion", str, "antuono", "",
           "delta-SPH density diffusion in the continuity equation: none, molteni (Molteni & "
           "Colagrossi 2009) or antuono (Antuono et al. 2010, renormalised gradients); fluid-fluid "
           "pairs only (Fourtakas et al. 2019)", choices=("none", "molteni", "antuono")),
@@ -209,6 +212,9 @@ def check(case, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
 
 
 def _check_consistency(values: dict[str, Any]) -> None:
+    """Checks between values; 'auto' ones are checked once derived (solver.config.resolve)."""
+    if AUTO in (values["output_interval"], values["t_end"]):
+        return
     if values["output_interval"] > values["t_end"]:
         raise ParameterError("output_interval", values["output_interval"],
                              f"at most t_end = {values['t_end']:g} s")

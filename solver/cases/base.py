@@ -22,6 +22,8 @@ Optional (defaults in brackets)
     ``viscous_pressure_scale(params, dx)``  (K, L_v): the largest viscous pressure is about
                                   K rho nu U / L_v, for the sound-speed rule [(1, the length scale)].
     ``body_force(params)``        (fx, fy) body force per unit mass on the fluid, m/s^2 [(0, 0)].
+    ``run_times(params)``         (t_end, output_interval) in s, the case's rule for the values
+                                  'auto' [none: 'auto' is refused].
     ``profiles(snap, run)``       one snapshot's diagnostics: a dict of arrays and numbers [none].
     ``profiles_dataset(times, frames, run)``  the ``profiles.nc`` xarray Dataset of those dicts
                                   [the output times only].
@@ -137,6 +139,11 @@ class Case:
     def body_force(self, params):
         hook = getattr(self.module, "body_force", None)
         return tuple(float(f) for f in hook(params)) if hook else (0.0, 0.0)
+
+    def run_times(self, params):
+        """(t_end, output_interval) by the case's rule, or None when it has none."""
+        hook = getattr(self.module, "run_times", None)
+        return tuple(float(t) for t in hook(params)) if hook else None
 
     def profiles(self, snap, run):
         hook = getattr(self.module, "profiles", None)

@@ -39,11 +39,8 @@ PARAMS = (
     Param("length", float, 1e-3, "m", "side l of the square cavity", 0.0, None, True),
     Param("lid_velocity", float, 1e-3, "m/s", "velocity U of the lid along +x"),
 )
-# Particle shifting is on here: near the lid particles travel about one cavity length per viscous
-# time and lose their lattice order; without shifting the vortex centre drifts to (0.43, 0.78) by
-# t = 0.6 s (40 x 40). Measured at t = 2 s: A = 50 (0.493, 0.785), 200 (0.478, 0.774), 1000 within
-# 0.01 of (0.50, 0.765) at every output time.
-DEFAULTS = {"t_end": 2.0, "output_interval": 0.1, "resolution": 40, "shifting": 1000.0}
+# The shared numerics (solver/params.py); the run's length follows Re (``run_times``).
+DEFAULTS = {"t_end": "auto", "output_interval": "auto", "resolution": 40}
 
 VORTEX_CENTRE_RE1 = {
     "Schreiber & Keller (1983)": (0.50, 0.76667),
@@ -55,6 +52,22 @@ GHIA_FILES = {"u": "ghia1982_u_vertical_centerline.csv", "v": "ghia1982_v_horizo
 VORTEX_GRID = 101          # points across the cavity for the stream function
 RE_MATCH_TOLERANCE = 0.02  # relative distance of Re to a tabulated Re that counts as "the same"
 FIGURE_WINDOW = 0.5        # viscous times l^2/nu over which the summary averages the vortex centre
+OUTPUTS_PER_CROSSING = 10  # snapshots per l/U (t_end = 'auto' and output_interval = 'auto')
+
+
+def run_times(params):
+    """t_end = 2 l^2/nu at Re <= 1, max(2, sqrt(Re)) l/U above; output_interval = 0.1 min(l/U, l^2/nu).
+
+    Two viscous times l^2/nu at Re <= 1, where the Stokes flow settles by diffusion (the paper's
+    t_end = 2 s at Re = 1); at higher Re the primary vortex spins up by advection through the
+    boundary layers, in a time that grows like sqrt(Re) l/U (the boundary-layer spin-up time
+    Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385): 10 l/U at Re = 100, 20 at
+    400, 32 at 1000, the lengths issue 9's runs took. How steady the end is: ``figures``'
+    ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table)."""
+    crossing = params["length"] / abs(params["lid_velocity"])
+    re_run = reynolds(params)
+    t_end = (2.0 * re_run if re_run <= 1.0 else max(2.0, math.sqrt(re_run))) * crossing
+    return t_end, min(crossing, crossing * re_run) / OUTPUTS_PER_CROSSING
 
 
 def scales(params):
@@ -328,31 +341,72 @@ def _add_ghia(ds, re_ghia):
         ds.attrs["ghia_vortex_centre"] = np.asarray(VORTEX_CENTRE_GHIA[re_ghia], dtype=np.float64)
 
 
+def vortex_window(params):
+    """Simulated time over which the summary averages the vortex centre: FIGURE_WINDOW viscous times
+    l^2/nu (0.5 s at Re = 1, as in the paper's runs), at most l/U (at high Re half a viscous time is
+    longer than the run and would average the spin-up)."""
+    crossing = params["length"] / abs(params["lid_velocity"])
+    return min(FIGURE_WINDOW * params["length"] ** 2 / params["nu"], crossing)
+
+
 def summary_window(params):
-    return FIGURE_WINDOW * params["length"] ** 2 / params["nu"]
+    """The snapshots of the last l/U (Ghia's errors, the steadiness; it holds the vortex window),
+    and half an output interval more, so that the one at t_end - l/U is kept whatever the
+    rounding of the output times."""
+    crossing = params["length"] / abs(params["lid_velocity"])
+    return crossing + 0.5 * params["output_interval"]
+
+
+def kinetic_energy(snap):
+    """sum_fluid m |v|^2 / 2 of a snapshot, J per m of depth."""
+    fluid = np.asarray(snap["kind"]) == FLUID
+    v = np.asarray(snap["velocity"])[fluid]
+    return 0.5 * float(np.sum(np.asarray(snap["mass"])[fluid] * np.sum(v * v, axis=1)))
+
+
+def steadiness(snaps, times, crossing):
+    """|E(t_last) - E(t_last - l/U)| / E(t_last) of the fluid's kinetic energy and the time between
+    the two snapshots, the earlier one nearest t_last - l/U (NaN with one snapshot or no flow)."""
+    e_last = kinetic_energy(snaps[-1])
+    if len(times) < 2 or e_last <= 0.0:
+        return math.nan, math.nan
+    k = min(range(len(times) - 1), key=lambda i: abs(times[i] - (times[-1] - crossing)))
+    return abs(e_last - kinetic_energy(snaps[k])) / e_last, times[-1] - times[k]
 
 
 def figures(snaps, run):
     """``vortex_centre`` of the stream function averaged over the snapshots of the last
-    FIGURE_WINDOW viscous times (``vortex_centre_window``: their first and last time), and
+    ``vortex_window`` (``vortex_centre_window``: their first and last time), and
     ``vortex_centre_last`` of the last snapshot alone. When Re is one of Ghia's: ``ghia_error_last``
     [max |u - u_Ghia|, max |v - v_Ghia|] / U of the last snapshot, and ``ghia_error_mean`` of the
-    centre lines averaged over the snapshots of the last l/U (``ghia_error_window``)."""
-    mean = mean_vortex_centre(snaps, run)
+    centre lines averaged over the snapshots of the last l/U (``ghia_error_window``). Steadiness:
+    ``kinetic_energy_change``, the relative change of the fluid's kinetic energy over the last l/U
+    (``kinetic_energy_change_interval``: the time between the two snapshots compared)."""
+    crossing = run.params["length"] / abs(run.params["lid_velocity"])
+    times = [float(snap["time"]) for snap in snaps]
+    t_last = times[-1]
+    change, interval = steadiness(snaps, times, crossing)
+    recent = _since(snaps, times, t_last - vortex_window(run.params))
+    mean = mean_vortex_centre(recent, run)
     last = snapshot_vortex_centre(snaps[-1], run)
     out = {"vortex_centre": list(mean), "vortex_centre_last": list(last),
-           "vortex_centre_window": [snaps[0]["time"], snaps[-1]["time"]]}
+           "vortex_centre_window": [recent[0]["time"], t_last],
+           "kinetic_energy_change": change, "kinetic_energy_change_interval": interval}
     ghia = matching_ghia_re(run.params)
     if ghia is not None:
-        t_last = float(snaps[-1]["time"])
-        crossing = run.params["length"] / abs(run.params["lid_velocity"])
-        window = [snap for snap in snaps if snap["time"] >= t_last - crossing]
+        window = _since(snaps, times, t_last - crossing)
         lines = [ghia_profiles(snap, run, ghia) for snap in window]
         out["ghia_error_last"] = list(ghia_errors(*lines[-1], ghia))
         out["ghia_error_mean"] = list(ghia_errors(np.mean([u for u, _ in lines], axis=0),
                                                   np.mean([v for _, v in lines], axis=0), ghia))
         out["ghia_error_window"] = [float(window[0]["time"]), t_last]
     return out
+
+
+def _since(snaps, times, t0):
+    """The snapshots from time t0 on (a slice: a sequence of snapshot files stays one)."""
+    first = next(k for k, t in enumerate(times) if t >= t0)
+    return snaps[first:]
 
 
 def plots(fields, profiles, run):

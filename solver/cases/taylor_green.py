@@ -72,9 +72,7 @@ PARAMS = (
 # 0.5 Pa of 0 and the noise at 0.2-0.4 % rms (0.1 % at 100 x 100); what is left at 50 x 50 is mostly
 # the viscous operator's truncation error at k h = 0.16 (0.4 % too little dissipation on the
 # lattice: +0.4-0.7 % in amplitude by t = 2). See tests/validation/test_taylor_green.py.
-DEFAULTS = {"t_end": 0.02, "output_interval": 0.001, "resolution": 50, "nu": 1e-6,
-            "continuity_form": "renormalised", "density_diffusion": "molteni",
-            "shifting_form": "delta_plus", "shifting": 1.0}
+DEFAULTS = {"t_end": 0.02, "output_interval": 0.001, "resolution": 50, "nu": 1e-6}
 
 
 def scales(params):
