@@ -71,10 +71,15 @@ class Midpoint:
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0)
+        transport = m.scheme.transport  # transport velocity: x moves with v~ = v + dt a^b / 2
+        if transport is not None:
+            transport.advect(p.x, m.fluid, n, 0.5 * dt, dt)
         self.steps += 1
         shifting = m.scheme.shifting > 0.0 and self.steps % SHIFT_EVERY == 0
         m.evaluate(shift_sums=shifting)
         correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0)
+        if transport is not None:
+            transport.advect(p.x, m.fluid, n, dt, dt)
         self.since_shift += dt
         if shifting:
             m.apply_shift(self.since_shift)

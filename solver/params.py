@@ -172,6 +172,10 @@ TABLE: tuple[Param, ...] = (
     Param("delta", float, 0.1, "1",
           "density-diffusion coefficient delta (D = delta h c0 sum psi . grad W V; typically 0.1)",
           0.0, 1.0),
+    Param("transport_velocity", bool, False, "",
+          "transport-velocity formulation (Adami, Hu & Adams 2013): particles move with v + dt a^b / 2, "
+          "a^b the push of a background pressure p_b = rho0 c0^2, and the momentum equation gains "
+          "the extra stress rho v (v~ - v)"),
     Param("variable_h", bool, False, "", "per-particle h = h0 (rho0/rho)^(1/d) (paper eq. 6)"),
     Param("integrator", str, "midpoint", "",
           "second-order integrator: midpoint predictor-corrector (two force evaluations per step)",

@@ -71,6 +71,7 @@ class Scheme:
     shift_density: int = SHIFT_DENSITY_NONE  # density correction after a shift
     shift_speed: float = 0.0                 # reference speed U of the delta+ shift, m/s
     renormalised: bool = False               # renormalised continuity equation
+    transport: object = None                 # transport_pass.Transport [transport_velocity]
 
     @property
     def needs_renormalisation(self):
@@ -100,7 +101,7 @@ class Scheme:
                                   self.repulsive, self.diffusion == density_diffusion.ANTUONO,
                                   model.renorm_sums, model.renorm)
             halo.refresh({"renorm": model.renorm}, n, ("renorm",))
-        return rates.forces(
+        out = rates.forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.order, model.hstart,
             model.hnbr, n,
             self.kernel, self.norm, self.dim, self.support, self.nu * self.viscous_norm, self.rho0,
@@ -110,6 +111,9 @@ class Scheme:
             shift_sums, self.dx ** self.dim, model.shift_grad,
             self.diffusion, self.delta * self.c0, model.renorm, self.shifting_form, self.dx,
             shift_sums and self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised)
+        if self.transport is not None:  # transport velocity: its own pair pass (transport_pass.py)
+            out = self.transport.evaluate(self, model, out)
+        return out
 
     def _wall_state(self, model):
         """Viscous-term velocity of every row (and the extrapolated wall pressure, if chosen)."""

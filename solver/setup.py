@@ -11,7 +11,9 @@ from solver.halo import PeriodicImages
 from solver.kernels import KERNEL_IDS, SUPPORT, norm
 from solver.model import Model
 from solver.physics import density_diffusion
+from solver.physics.transport_velocity import background_pressure
 from solver.scheme import SHIFT_DENSITY, SHIFTING_FORMS, Scheme
+from solver.transport_pass import Transport
 
 
 def lattice_mass(kernel, h, dx, rho0, dim=2):
@@ -94,6 +96,8 @@ def build(run, halo=None, particles=None):
         shift_density=SHIFT_DENSITY[params["shift_density"]],
         shift_speed=reference_speed(run, c0),
         renormalised=params["continuity_form"] == "renormalised",
+        transport=(Transport(background_pressure(params["rho0"], c0))
+                   if params["transport_velocity"] else None),
     )
     domain = run.domain
     halo = PeriodicImages(domain) if halo is None else halo(domain, scheme)
