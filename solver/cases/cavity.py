@@ -17,10 +17,30 @@ Diagnostics (lengths in units of l, velocities in units of U), in ``profiles.nc`
   (ghia_y), ``ghia_v`` (ghia_x), ``ghia_re`` and, where tabulated, ``ghia_vortex_centre``, and
   ``ghia_u_error``, ``ghia_v_error`` (time): max |u - u_Ghia| and |v - v_Ghia| / U over Ghia's
   interior centre-line points (the two wall rows left out).
+The centre-line velocities (``u``, ``v`` and Ghia's errors) come from the first-order-consistent
+fit of solver/interpolation_linear.py, not a Shepard sum, which is biased next to the lid; the
+stream function keeps the Shepard sum (``u`` integrated over the interior).
 Headline figures (``summary.json``): ``vortex_centre`` of the stream function averaged over the last
-FIGURE_WINDOW viscous times, ``vortex_centre_last`` of the last snapshot, ``vortex_centre_window``;
-when Re is one of Ghia's, ``ghia_error_last`` and ``ghia_error_mean`` (the centre lines averaged over
-the last l/U), each [u, v].
+``vortex_window`` (min(l^2/(2 nu), l/U)), ``vortex_centre_last`` of the last snapshot,
+``vortex_centre_window``; ``kinetic_energy_change``, the relative change of the fluid's kinetic
+energy over the last l/U (how steady the end is); when Re is one of Ghia's, ``ghia_error_last`` and
+``ghia_error_mean`` (the centre lines averaged over the last l/U), each [u, v].
+
+Run length: ``t_end`` = 'auto' follows Re (``run_times``). Numerics: the shared defaults of
+solver/params.py. Measured (max |u - u_Ghia| / max |v - v_Ghia| in U from the last snapshot ; from
+the centre lines averaged over the last l/U; cubic spline 1.3 dx, c0 by the shared rule; loop time
+on a machine shared with other jobs, so only a rough guide), Re = 100, 50 x 50, t = 10 l/U:
+  variant                                          Shepard sum            linear fit (used)     loop
+  plain continuity, Skillen A = 1000 (old default) 0.025/0.022; .023/.021 0.025/0.022; .023/.021  94 s
+  renormalised + delta+ C = 1 + antuono (default)  0.007/0.003; .014/.003 0.007/0.003; .006/.003  84 s
+  renormalised + delta+ C = 1 + molteni            0.022/0.004; .012/.003 0.012/0.004; .005/.003  75 s
+  (renormalised continuity with Skillen A = 1000: bad, see taylor_green.py; molteni's last
+  snapshot is not within 1.5 times its mean: its u near the lid swings from snapshot to snapshot.)
+  transport_velocity = true, shifting 0: unstable at t = 0.58 l/U (density 0.79 rho0 at
+  (0.88, 0.84) l); with a full-dt kick (v~ = v + dt a^b) a particle crossed the lid at 0.49 l/U.
+Re = 1 (the paper's set-up, t_end = 2 s), default: vortex centre of every snapshot after t = 1 s
+within 0.0036 / 0.0050 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.762)), density 0.990-1.009 rho0,
+kinetic energy change over the last l/U 0.25 % (1.3-3.2 % with Skillen A = 1000).
 """
 import json
 import math
@@ -28,7 +48,7 @@ import re
 
 import numpy as np
 
-from solver.cases import reference
+from solver.cases import cavity_steadiness, reference
 from solver.domain import Domain
 from solver.fields import grid_points_per_length, interpolate_fluid
 from solver.params import Param
@@ -357,23 +377,6 @@ def summary_window(params):
     return crossing + 0.5 * params["output_interval"]
 
 
-def kinetic_energy(snap):
-    """sum_fluid m |v|^2 / 2 of a snapshot, J per m of depth."""
-    fluid = np.asarray(snap["kind"]) == FLUID
-    v = np.asarray(snap["velocity"])[fluid]
-    return 0.5 * float(np.sum(np.asarray(snap["mass"])[fluid] * np.sum(v * v, axis=1)))
-
-
-def steadiness(snaps, times, crossing):
-    """|E(t_last) - E(t_last - l/U)| / E(t_last) of the fluid's kinetic energy and the time between
-    the two snapshots, the earlier one nearest t_last - l/U (NaN with one snapshot or no flow)."""
-    e_last = kinetic_energy(snaps[-1])
-    if len(times) < 2 or e_last <= 0.0:
-        return math.nan, math.nan
-    k = min(range(len(times) - 1), key=lambda i: abs(times[i] - (times[-1] - crossing)))
-    return abs(e_last - kinetic_energy(snaps[k])) / e_last, times[-1] - times[k]
-
-
 def figures(snaps, run):
     """``vortex_centre`` of the stream function averaged over the snapshots of the last
     ``vortex_window`` (``vortex_centre_window``: their first and last time), and
@@ -385,7 +388,7 @@ def figures(snaps, run):
     crossing = run.params["length"] / abs(run.params["lid_velocity"])
     times = [float(snap["time"]) for snap in snaps]
     t_last = times[-1]
-    change, interval = steadiness(snaps, times, crossing)
+    change, interval = cavity_steadiness.steadiness(snaps, times, crossing)
     recent = _since(snaps, times, t_last - vortex_window(run.params))
     mean = mean_vortex_centre(recent, run)
     last = snapshot_vortex_centre(snaps[-1], run)

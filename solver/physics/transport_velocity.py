@@ -24,8 +24,9 @@ positions; with the continuity equation the rate of sum_b m_b W_ab along the tra
     d rho_a/dt += sum_b m_b (dv_a - dv_b) . grad_a W_ab,   dv = v~ - v
 (the plain continuity equation applied to dv, ``continuity_pair``). The half step dt/2 is that of
 Adami et al.'s kick-drift-kick integrator (v~ at the half step; PySPH's TransportVelocityStep).
-Within a step, dv = (dt/2) a^b of the last evaluation and the extra stress uses the dv of the step before (the step size is chosen after
-the first evaluation): solver/transport_pass.py, hooks in solver/scheme.py and solver/integrator.py.
+Within a step, dv = (dt/2) a^b of the last evaluation; the step's first evaluation uses the dv of
+the step before (the step size is chosen after it): solver/transport_pass.py, hooks in
+solver/scheme.py, solver/integrator.py and solver/setup.py.
 """
 from numba import njit
 

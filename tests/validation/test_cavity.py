@@ -1,43 +1,62 @@
 """Lid-driven cavity at Re = 1 against the primary vortex centre of Schreiber & Keller (1983) and
 the paper's SPH (0.50, 0.765)."""
-import json
-
 import h5py
 import numpy as np
 import pytest
+import xarray as xr
 
 pytestmark = pytest.mark.slow
 TARGET = (0.50, 0.765)
 
 
-def kinetic_energy(out, t):
-    with h5py.File(out / "particles.h5") as f:
-        snaps = f["snapshots"]
-        times = {name: snaps[name].attrs["time"] for name in snaps}
-        name = min(times, key=lambda k: abs(times[k] - t))
-        g = snaps[name]
-        fluid = g["kind"][:] == 0
-        v = g["velocity"][:][fluid]
-        return 0.5 * float((g["mass"][:][fluid] * (v * v).sum(axis=1)).sum()), times[name]
-
-
 def test_paper_set_up_finds_the_vortex_centre(run):
+    """Issue 9's Re = 1 target at 40 x 40: the centre of every snapshot after t = 1 s within 0.01 of
+    (0.50, 0.765), not only the average (measured: within 0.0036 / 0.0050), density within
+    0.97-1.03 rho0 (0.990-1.009), no particle pairs (nearest neighbour at least 0.84 dx; the old
+    Skillen A = 1000 default paired half the particles below 0.5 dx), and steady: the kinetic energy
+    changes by 0.25 % over the last l/U (1.3-3.2 % with the old default; bound 1 %)."""
     r = run("cavity")
     assert r.result.state == "succeeded", r.result.message  # no particle left the cavity
     x, y = r.summary["figures"]["vortex_centre"]
     print(f"vortex centre 40x40: ({x:.4f}, {y:.4f})")
     assert abs(x - TARGET[0]) <= 0.01 and abs(y - TARGET[1]) <= 0.01
+    with xr.open_dataset(r.out / "profiles.nc", engine="h5netcdf") as p:
+        after = p.time.values > 1.0 + 1e-9
+        xs, ys = p.vortex_x.values[after], p.vortex_y.values[after]
+    assert after.sum() == 10
+    assert np.abs(xs - TARGET[0]).max() <= 0.01 and np.abs(ys - TARGET[1]).max() <= 0.01
     low, high = r.summary["density_range"]
     assert 0.97 <= low and high <= 1.03
-    t_end = r.summary["time"]
-    e_end, _ = kinetic_energy(r.out, t_end)
-    e_before, _ = kinetic_energy(r.out, t_end - 1.0)  # one viscous time l^2/nu earlier
-    change = abs(e_end - e_before) / e_end
-    print(f"kinetic energy change over the last viscous time: {change:.3%}")
-    # What the README states: the kinetic energy changes by 1-3 % over the last viscous time
-    # (measured 1.3 % to 3.2 % with the shifting variants tried; the particles keep reordering under
-    # shifting, while the Stokes flow itself settles within about 0.3 s).
-    assert change < 0.05
+    change = r.summary["figures"]["kinetic_energy_change"]
+    print(f"kinetic energy change over the last l/U: {change:.3%}")
+    assert change < 0.01
+    assert nearest_neighbour(r.out, 40).min() > 0.7
+
+
+def nearest_neighbour(out, n):
+    """Each fluid particle's nearest-neighbour distance / dx in the last snapshot."""
+    with h5py.File(out / "particles.h5") as f:
+        snaps = f["snapshots"]
+        g = snaps[sorted(snaps)[-1]]
+        x = g["position"][:][g["kind"][:] == 0]
+    d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(-1)
+    np.fill_diagonal(d2, np.inf)
+    return np.sqrt(d2.min(axis=1)) * n / 1e-3
+
+
+def test_re100_meets_ghia_at_50x50(run):
+    """Issue 9's Re = 100 target at 50 x 50 (t_end auto = 10 l/U): max |u - u_Ghia|, |v - v_Ghia|
+    <= 0.010 U from the centre lines averaged over the last l/U, the last snapshot within 1.5
+    times that. Measured: 0.0056 / 0.0026 mean, 0.0067 / 0.0033 last (~90 s of loop)."""
+    r = run("cavity", nu=1e-8, resolution=50)
+    assert r.result.state == "succeeded", r.result.message
+    figures = r.summary["figures"]
+    print(f"Re = 100, 50 x 50: {figures}")
+    mean, last = figures["ghia_error_mean"], figures["ghia_error_last"]
+    assert max(mean) <= 0.010
+    assert last[0] <= 1.5 * max(mean[0], 1e-3) and last[1] <= 1.5 * max(mean[1], 1e-3)
+    low, high = r.summary["density_range"]
+    assert 0.97 <= low and high <= 1.03
 
 
 @pytest.mark.parametrize("variant", [{"boundary": "repulsive"}, {"wall_velocity": "prescribed"}],
