@@ -125,7 +125,11 @@ TABLE: tuple[Param, ...] = (
           "simulated time between checkpoints for --resume (0: at every snapshot)", 0.0, _INF),
     Param("fields_resolution", int, 0, "1",
           "grid points across `length` in fields.nc (0: same as `resolution`)", 0, 2000),
-    # numerics
+    # numerics: one set for every case (no case overrides them), each at its published value:
+    # renormalised continuity (Randles & Libersky 1996), delta+ shifting at C = 1 (Sun et al. 2017;
+    # published 0.5-1), Antuono et al. (2010)'s density diffusion at delta = 0.1, c0 by Morris et
+    # al.'s criteria (solver/config.py). Chosen on the cavity (Re = 1 and 100 against Ghia et al.)
+    # and the Taylor-Green vortex; every variant measured: solver/cases/cavity.py, taylor_green.py.
     Param("sound_speed", float, AUTO, "m/s",
           "numerical sound speed c0; auto: the largest of Morris et al. (1997)'s criteria",
           0.0, _INF, True, auto=True),

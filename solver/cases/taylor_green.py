@@ -42,9 +42,9 @@ PARAMS = (
 # The particles are Lagrangian: at the four hyperbolic stagnation points the strain U k stretches the
 # lattice by e^(U k t) along one axis and compresses it along the other, so without regularisation
 # the particles line up in chains and the flow breaks down at t ~ 0.1 L/U.
-# Numerics: the shared kernel (cubic spline, h = 1.3 dx), the renormalised continuity equation, the
-# delta+ shift at C = 1 (Sun et al. 2017) and Molteni & Colagrossi's density diffusion at delta =
-# 0.1, each at its published or shared value (none tuned here). Measured at 50 x 50, c0 = 10 U
+# Numerics: the shared defaults (solver/params.py: cubic spline, h = 1.3 dx, the renormalised
+# continuity equation, the delta+ shift at C = 1 (Sun et al. 2017) and Antuono et al.'s density
+# diffusion at delta = 0.1), none tuned here; until issue 9 this case used Molteni's diffusion. Measured at 50 x 50, c0 = 10 U
 # (auto), to t = 2 L/U: max-speed error worst over t > 0 / at t = 2 / L1 error at t = 2 (round-off
 # alone moves these by about 0.1 %):
 #   shared defaults (cubic 1.3 dx, plain continuity, no shifting)      93 / 93 / 94 %
@@ -58,11 +58,13 @@ PARAMS = (
 #                                                                       0.6 / 0.0 / 0.8 %, but molteni
 #     at C = 0.5: 8.2 / 4.7 / 4.8 %, and at 100 x 100 1.8 / 1.8 / 2.6 % (worse: mean pressure -3 Pa)
 #   cubic 1.3 dx, renormalised, delta+ C = 1: none / antuono / molteni   1.0 / 0.6 / 0.6; 0.9 / 0.8 / 0.7;
-#                                                                       0.6 / 0.4 / 0.4 % (this default)
+#                                                                       0.6 / 0.4 / 0.4 % (molteni: the
+#                                                                       case's default until issue 9)
+#   shared defaults since issue 9 (renormalised, delta+ C = 1, antuono)   0.92 / 0.79 / 0.68 %
 #     molteni with C = 0.5 / shift_density gradient / cfl 0.2           1.2 / 0.2 / 0.3; 0.5 / 0.4 / 0.4;
 #                                                                       0.6 / 0.5 / 0.5 %
 #     Skillen A = 1000 instead of delta+                                26.6 % (the vortex gains energy)
-# This default at 100 x 100: 0.36 / 0.06 / 0.09 % (observed orders 0.8 / 2.8 / 2.2); PySPH's EDAC
+# The molteni variant at 100 x 100: 0.36 / 0.06 / 0.09 % (observed orders 0.8 / 2.8 / 2.2); PySPH's EDAC
 # scheme gets 1.75 % / 2.0 % at 50 x 50. What limited the plain continuity equation: it is exactly
 # d/dt of sum_b m_b W_ab, so a lattice strained by the divergence-free flow at the stagnation points
 # gains density (Wendland 1.5 dx: mean +1.2 % in the first 0.2 L/U, a mean pressure of 12 Pa, sixty
