@@ -84,10 +84,22 @@ def run_times(params):
     Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385): 10 l/U at Re = 100, 20 at
     400, 32 at 1000, the lengths issue 9's runs took. How steady the end is: ``figures``'
     ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table)."""
-    crossing = params["length"] / abs(params["lid_velocity"])
+    viscous = params["length"] ** 2 / params["nu"]
     re_run = reynolds(params)
-    t_end = (2.0 * re_run if re_run <= 1.0 else max(2.0, math.sqrt(re_run))) * crossing
-    return t_end, min(crossing, crossing * re_run) / OUTPUTS_PER_CROSSING
+    t_end = 2.0 * viscous if re_run <= 1.0 else max(2.0, math.sqrt(re_run)) * crossing_time(params)
+    return t_end, settling_time(params) / OUTPUTS_PER_CROSSING
+
+
+def crossing_time(params):
+    """l/U (inf with the lid at rest)."""
+    lid = abs(params["lid_velocity"])
+    return params["length"] / lid if lid > 0.0 else math.inf
+
+
+def settling_time(params):
+    """min(l/U, l^2/nu): the time over which the summary says how steady the end is (l/U from
+    Re = 1 up; at lower Re the run is two viscous times long)."""
+    return min(crossing_time(params), params["length"] ** 2 / params["nu"])
 
 
 def scales(params):
@@ -365,16 +377,14 @@ def vortex_window(params):
     """Simulated time over which the summary averages the vortex centre: FIGURE_WINDOW viscous times
     l^2/nu (0.5 s at Re = 1, as in the paper's runs), at most l/U (at high Re half a viscous time is
     longer than the run and would average the spin-up)."""
-    crossing = params["length"] / abs(params["lid_velocity"])
-    return min(FIGURE_WINDOW * params["length"] ** 2 / params["nu"], crossing)
+    return min(FIGURE_WINDOW * params["length"] ** 2 / params["nu"], crossing_time(params))
 
 
 def summary_window(params):
-    """The snapshots of the last l/U (Ghia's errors, the steadiness; it holds the vortex window),
-    and half an output interval more, so that the one at t_end - l/U is kept whatever the
-    rounding of the output times."""
-    crossing = params["length"] / abs(params["lid_velocity"])
-    return crossing + 0.5 * params["output_interval"]
+    """The snapshots of the last ``settling_time`` (Ghia's errors, the steadiness; it holds the
+    vortex window), and half an output interval more, so that the one at its start is kept
+    whatever the rounding of the output times."""
+    return settling_time(params) + 0.5 * params["output_interval"]
 
 
 def figures(snaps, run):
@@ -383,12 +393,13 @@ def figures(snaps, run):
     ``vortex_centre_last`` of the last snapshot alone. When Re is one of Ghia's: ``ghia_error_last``
     [max |u - u_Ghia|, max |v - v_Ghia|] / U of the last snapshot, and ``ghia_error_mean`` of the
     centre lines averaged over the snapshots of the last l/U (``ghia_error_window``). Steadiness:
-    ``kinetic_energy_change``, the relative change of the fluid's kinetic energy over the last l/U
-    (``kinetic_energy_change_interval``: the time between the two snapshots compared)."""
-    crossing = run.params["length"] / abs(run.params["lid_velocity"])
+    ``kinetic_energy_change``, the relative change of the fluid's kinetic energy over the last
+    ``settling_time`` (l/U from Re = 1 up; ``kinetic_energy_change_interval``: the time between the
+    two snapshots compared)."""
+    crossing = crossing_time(run.params)
     times = [float(snap["time"]) for snap in snaps]
     t_last = times[-1]
-    change, interval = cavity_steadiness.steadiness(snaps, times, crossing)
+    change, interval = cavity_steadiness.steadiness(snaps, times, settling_time(run.params))
     recent = _since(snaps, times, t_last - vortex_window(run.params))
     mean = mean_vortex_centre(recent, run)
     last = snapshot_vortex_centre(snaps[-1], run)

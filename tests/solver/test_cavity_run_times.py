@@ -60,3 +60,11 @@ def test_kinetic_energy_change_over_the_last_crossing():
     assert change == pytest.approx((4.41 - 4.0) / 4.41, rel=1e-12) and interval == 1.0
     one = cavity_steadiness.steadiness(snaps[:1], [0.0], 1.0)
     assert all(math.isnan(x) for x in one)
+
+
+def test_lid_at_rest_runs_two_viscous_times():
+    """U = 0 (Re = 0, fluid at rest): t_end = 2 l^2/nu, no division by the lid speed anywhere."""
+    run = resolve("cavity", {"lid_velocity": 0.0, "sound_speed": 0.05})
+    assert run.params["t_end"] == pytest.approx(2.0)
+    assert run.params["output_interval"] == pytest.approx(0.1)
+    assert run.case.summary_window(run.params) == pytest.approx(1.05)
