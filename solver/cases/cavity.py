@@ -37,7 +37,13 @@ on a machine shared with other jobs, so only a rough guide), Re = 100, 50 x 50, 
   (renormalised continuity with Skillen A = 1000: bad, see taylor_green.py; molteni's last
   snapshot is not within 1.5 times its mean: its u near the lid swings from snapshot to snapshot.)
   transport_velocity = true, shifting 0: unstable at t = 0.58 l/U (density 0.79 rho0 at
-  (0.88, 0.84) l); with a full-dt kick (v~ = v + dt a^b) a particle crossed the lid at 0.49 l/U.
+  (0.88, 0.84) l); with a full-dt kick (v~ = v + dt a^b) a particle crossed the lid at 0.49 l/U;
+  with the default delta+ shifting: 0.055/0.047 ; 0.050/0.039 at t = 7.9 l/U, then unstable (the
+  lid-corner wall particle's density fell to 0.8 rho0). Not a candidate as implemented here.
+Re = 400, 50 x 50, t_end auto = 20 l/U, default: 0.033/0.107 ; 0.038/0.104, kinetic energy change
+  0.6 % over the last l/U, 1545 s wall on the shared machine; the v error sits at Ghia's x = 0.906,
+  the thin layer by the downstream wall (a kernel support 2.6 dx = 0.05 l across); 100 x 100 (the
+  target's resolution) not run to the end in this session.
 Re = 1 (the paper's set-up, t_end = 2 s), default: vortex centre of every snapshot after t = 1 s
 within 0.0036 / 0.0050 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.762)), density 0.990-1.009 rho0,
 kinetic energy change over the last l/U 0.25 % (1.3-3.2 % with Skillen A = 1000).
