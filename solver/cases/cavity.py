@@ -44,6 +44,10 @@ Re = 400, 50 x 50, t_end auto = 20 l/U, default: 0.033/0.107 ; 0.038/0.104, kine
   0.6 % over the last l/U, 1545 s wall on the shared machine; the v error sits at Ghia's x = 0.906,
   the thin layer by the downstream wall (a kernel support 2.6 dx = 0.05 l across); 100 x 100 (the
   target's resolution) not run to the end in this session.
+Re = 1000, 50 x 50, t_end auto = 31.6 l/U, default: 0.066/0.081 ; 0.074/0.085, vortex centre
+  (0.538, 0.577) against Ghia's (0.5313, 0.5625), kinetic energy change 0.28 % over the last l/U,
+  density 0.987-1.018 rho0, nearest neighbour >= 0.84 dx (no pairing), 1612 s of loop shared;
+  the errors sit in the wall layers (u by the floor, v by the downstream wall), a few dx thick.
 Re = 1 (the paper's set-up, t_end = 2 s), default: vortex centre of every snapshot after t = 1 s
 within 0.0036 / 0.0050 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.762)), density 0.990-1.009 rho0,
 kinetic energy change over the last l/U 0.25 % (1.3-3.2 % with Skillen A = 1000).
