@@ -40,6 +40,9 @@ on a machine shared with other jobs, so only a rough guide), Re = 100, 50 x 50, 
   (0.88, 0.84) l); with a full-dt kick (v~ = v + dt a^b) a particle crossed the lid at 0.49 l/U;
   with the default delta+ shifting: 0.055/0.047 ; 0.050/0.039 at t = 7.9 l/U, then unstable (the
   lid-corner wall particle's density fell to 0.8 rho0). Not a candidate as implemented here.
+Re = 100, 100 x 100, default: 0.0054/0.0037 ; 0.0042/0.0034, vortex centre (0.615, 0.740) against
+  Ghia's (0.6172, 0.7344), kinetic energy change 0.06 % over the last l/U, density 0.988-1.015 rho0,
+  2094 s of loop on the shared machine.
 Re = 400, 50 x 50, t_end auto = 20 l/U, default: 0.033/0.107 ; 0.038/0.104, kinetic energy change
   0.6 % over the last l/U, 1545 s wall on the shared machine; the v error sits at Ghia's x = 0.906,
   the thin layer by the downstream wall (a kernel support 2.6 dx = 0.05 l across); 100 x 100 (the
