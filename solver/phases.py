@@ -18,6 +18,7 @@ PHASES = (
     "wall_state",       # wall velocity/pressure (extrapolation or prescribed)
     "renormalisation",  # the matrix L and the renormalised density gradient
     "forces",           # the fused pair pass
+    "transport",        # the transport-velocity pass [transport_velocity]
     "integrator",       # predictor, corrector, time-step limits
     "shifting",         # particle shifting after a step
     "state_check",      # NaN / escape / density band check
@@ -57,7 +58,7 @@ class PhaseTimer:
         force evaluation."""
         seconds = dict(self.seconds)
         seconds["other"] = max(0.0, loop_seconds - sum(v for k, v in seconds.items() if k != "other"))
-        passes = ("summation", "renormalisation", "forces", "wall_state", "neighbour_lists",
+        passes = ("summation", "renormalisation", "forces", "transport", "wall_state", "neighbour_lists",
                   "rebuild", "output")
         fixed = loop_seconds - sum(seconds[k] for k in passes)
         forces = seconds["forces"] / self.calls["forces"] if self.calls["forces"] else None

@@ -72,6 +72,7 @@ class Scheme:
     shift_density: int = SHIFT_DENSITY_NONE  # density correction after a shift
     shift_speed: float = 0.0                 # reference speed U of the delta+ shift, m/s
     renormalised: bool = False               # renormalised continuity equation
+    transport: object = None                 # transport_pass.Transport [transport_velocity]
 
     @property
     def needs_renormalisation(self):
@@ -109,7 +110,7 @@ class Scheme:
             t = timer.lap("renormalisation", t)
             halo.refresh({"renorm": model.renorm}, n, ("renorm",))
             t = timer.lap("halo", t)
-        rates_ = rates.forces(
+        out = rates.forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.order, model.hstart,
             model.hnbr, n,
             self.kernel, self.norm, self.dim, self.support, self.nu * self.viscous_norm, self.rho0,
@@ -120,8 +121,11 @@ class Scheme:
             self.diffusion, self.delta * self.c0, model.renorm, self.shifting_form, self.dx,
             shift_sums and self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised,
             model.pair_q)
-        timer.lap("forces", t)
-        return rates_
+        t = timer.lap("forces", t)
+        if self.transport is not None:  # transport velocity: its own pair pass (transport_pass.py)
+            out = self.transport.evaluate(self, model, out)
+            timer.lap("transport", t)
+        return out
 
     def _wall_state(self, model):
         """Viscous-term velocity of every row (and the extrapolated wall pressure, if chosen)."""

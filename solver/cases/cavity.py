@@ -17,10 +17,43 @@ Diagnostics (lengths in units of l, velocities in units of U), in ``profiles.nc`
   (ghia_y), ``ghia_v`` (ghia_x), ``ghia_re`` and, where tabulated, ``ghia_vortex_centre``, and
   ``ghia_u_error``, ``ghia_v_error`` (time): max |u - u_Ghia| and |v - v_Ghia| / U over Ghia's
   interior centre-line points (the two wall rows left out).
+The centre-line velocities (``u``, ``v`` and Ghia's errors) come from the first-order-consistent
+fit of solver/interpolation_linear.py, not a Shepard sum, which is biased next to the lid; the
+stream function keeps the Shepard sum (``u`` integrated over the interior).
 Headline figures (``summary.json``): ``vortex_centre`` of the stream function averaged over the last
-FIGURE_WINDOW viscous times, ``vortex_centre_last`` of the last snapshot, ``vortex_centre_window``;
-when Re is one of Ghia's, ``ghia_error_last`` and ``ghia_error_mean`` (the centre lines averaged over
-the last l/U), each [u, v].
+``vortex_window`` (min(l^2/(2 nu), l/U)), ``vortex_centre_last`` of the last snapshot,
+``vortex_centre_window``; ``kinetic_energy_change``, the relative change of the fluid's kinetic
+energy over the last l/U (how steady the end is); when Re is one of Ghia's, ``ghia_error_last`` and
+``ghia_error_mean`` (the centre lines averaged over the last l/U), each [u, v].
+
+Run length: ``t_end`` = 'auto' follows Re (``run_times``). Numerics: the shared defaults of
+solver/params.py. Measured (max |u - u_Ghia| / max |v - v_Ghia| in U from the last snapshot ; from
+the centre lines averaged over the last l/U; cubic spline 1.3 dx, c0 by the shared rule; loop time
+on a machine shared with other jobs, so only a rough guide), Re = 100, 50 x 50, t = 10 l/U:
+  variant                                          Shepard sum            linear fit (used)     loop
+  plain continuity, Skillen A = 1000 (old default) 0.025/0.022; .023/.021 0.025/0.022; .023/.021  94 s
+  renormalised + delta+ C = 1 + antuono (default)  0.007/0.003; .014/.003 0.007/0.003; .006/.003  84 s
+  renormalised + delta+ C = 1 + molteni            0.022/0.004; .012/.003 0.012/0.004; .005/.003  75 s
+  (renormalised continuity with Skillen A = 1000: bad, see taylor_green.py; molteni's last
+  snapshot is not within 1.5 times its mean: its u near the lid swings from snapshot to snapshot.)
+  transport_velocity = true, shifting 0: unstable at t = 0.58 l/U (density 0.79 rho0 at
+  (0.88, 0.84) l); with a full-dt kick (v~ = v + dt a^b) a particle crossed the lid at 0.49 l/U;
+  with the default delta+ shifting: 0.055/0.047 ; 0.050/0.039 at t = 7.9 l/U, then unstable (the
+  lid-corner wall particle's density fell to 0.8 rho0). Not a candidate as implemented here.
+Re = 100, 100 x 100, default: 0.0054/0.0037 ; 0.0042/0.0034, vortex centre (0.615, 0.740) against
+  Ghia's (0.6172, 0.7344), kinetic energy change 0.06 % over the last l/U, density 0.988-1.015 rho0,
+  2094 s of loop on the shared machine.
+Re = 400, 50 x 50, t_end auto = 20 l/U, default: 0.033/0.107 ; 0.038/0.104, kinetic energy change
+  0.6 % over the last l/U, 1545 s wall on the shared machine; the v error sits at Ghia's x = 0.906,
+  the thin layer by the downstream wall (a kernel support 2.6 dx = 0.05 l across); 100 x 100 (the
+  target's resolution) not run to the end in this session.
+Re = 1000, 50 x 50, t_end auto = 31.6 l/U, default: 0.066/0.081 ; 0.074/0.085, vortex centre
+  (0.538, 0.577) against Ghia's (0.5313, 0.5625), kinetic energy change 0.28 % over the last l/U,
+  density 0.987-1.018 rho0, nearest neighbour >= 0.84 dx (no pairing), 1612 s of loop shared;
+  the errors sit in the wall layers (u by the floor, v by the downstream wall), a few dx thick.
+Re = 1 (the paper's set-up, t_end = 2 s), default: vortex centre of every snapshot after t = 1 s
+within 0.0036 / 0.0050 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.762)), density 0.990-1.009 rho0,
+kinetic energy change over the last l/U 0.25 % (1.3-3.2 % with Skillen A = 1000).
 """
 import json
 import math
@@ -28,7 +61,7 @@ import re
 
 import numpy as np
 
-from solver.cases import reference
+from solver.cases import cavity_steadiness, reference
 from solver.domain import Domain
 from solver.fields import grid_points_per_length, interpolate_fluid
 from solver.params import Param
@@ -39,11 +72,8 @@ PARAMS = (
     Param("length", float, 1e-3, "m", "side l of the square cavity", 0.0, None, True),
     Param("lid_velocity", float, 1e-3, "m/s", "velocity U of the lid along +x"),
 )
-# Particle shifting is on here: near the lid particles travel about one cavity length per viscous
-# time and lose their lattice order; without shifting the vortex centre drifts to (0.43, 0.78) by
-# t = 0.6 s (40 x 40). Measured at t = 2 s: A = 50 (0.493, 0.785), 200 (0.478, 0.774), 1000 within
-# 0.01 of (0.50, 0.765) at every output time.
-DEFAULTS = {"t_end": 2.0, "output_interval": 0.1, "resolution": 40, "shifting": 1000.0}
+# The shared numerics (solver/params.py); the run's length follows Re (``run_times``).
+DEFAULTS = {"t_end": "auto", "output_interval": "auto", "resolution": 40}
 
 VORTEX_CENTRE_RE1 = {
     "Schreiber & Keller (1983)": (0.50, 0.76667),
@@ -55,6 +85,34 @@ GHIA_FILES = {"u": "ghia1982_u_vertical_centerline.csv", "v": "ghia1982_v_horizo
 VORTEX_GRID = 101          # points across the cavity for the stream function
 RE_MATCH_TOLERANCE = 0.02  # relative distance of Re to a tabulated Re that counts as "the same"
 FIGURE_WINDOW = 0.5        # viscous times l^2/nu over which the summary averages the vortex centre
+OUTPUTS_PER_CROSSING = 10  # snapshots per l/U (t_end = 'auto' and output_interval = 'auto')
+
+
+def run_times(params):
+    """t_end = 2 l^2/nu at Re <= 1, max(2, sqrt(Re)) l/U above; output_interval = 0.1 min(l/U, l^2/nu).
+
+    Two viscous times l^2/nu at Re <= 1, where the Stokes flow settles by diffusion (the paper's
+    t_end = 2 s at Re = 1); at higher Re the primary vortex spins up by advection through the
+    boundary layers, in a time that grows like sqrt(Re) l/U (the boundary-layer spin-up time
+    Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385): 10 l/U at Re = 100, 20 at
+    400, 32 at 1000, the lengths issue 9's runs took. How steady the end is: ``figures``'
+    ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table)."""
+    viscous = params["length"] ** 2 / params["nu"]
+    re_run = reynolds(params)
+    t_end = 2.0 * viscous if re_run <= 1.0 else max(2.0, math.sqrt(re_run)) * crossing_time(params)
+    return t_end, settling_time(params) / OUTPUTS_PER_CROSSING
+
+
+def crossing_time(params):
+    """l/U (inf with the lid at rest)."""
+    lid = abs(params["lid_velocity"])
+    return params["length"] / lid if lid > 0.0 else math.inf
+
+
+def settling_time(params):
+    """min(l/U, l^2/nu): the time over which the summary says how steady the end is (l/U from
+    Re = 1 up; at lower Re the run is two viscous times long)."""
+    return min(crossing_time(params), params["length"] ** 2 / params["nu"])
 
 
 def scales(params):
@@ -190,9 +248,20 @@ def centrelines(snap, run):
     half = np.full_like(s, 0.5)
     vertical = np.column_stack([half, s]) * length
     horizontal = np.column_stack([s, half]) * length
-    u = interpolate_fluid(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"]
-    v = interpolate_fluid(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"]
+    u, v = centreline_velocities(snap, run, vertical, horizontal)
     return {"y_line": s, "u": u / lid, "x_line": s.copy(), "v": v / lid}
+
+
+def centreline_velocities(snap, run, vertical, horizontal):
+    """u at the points ``vertical`` and v at ``horizontal`` (m/s), by the first-order-consistent
+    fit of solver/interpolation_linear.py: a Shepard sum of the fluid particles alone is biased by
+    du/dy times the offset of its centroid next to the lid (0.014 U at Ghia's y = 0.9766, Re = 100,
+    50 x 50), which the linear fit removes."""
+    from solver.interpolation_linear import interpolate_fluid_linear
+
+    u = interpolate_fluid_linear(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"]
+    v = interpolate_fluid_linear(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"]
+    return u, v
 
 
 def snapshot_stream_function(snap, run):
@@ -246,9 +315,8 @@ def ghia_profiles(snap, run, re_ghia):
     yg, _, xg, _ = ghia_points(re_ghia)
     vertical = np.column_stack([np.full_like(yg, 0.5), yg]) * length
     horizontal = np.column_stack([xg, np.full_like(xg, 0.5)]) * length
-    u = interpolate_fluid(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"] / lid
-    v = interpolate_fluid(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"] / lid
-    return u, v
+    u, v = centreline_velocities(snap, run, vertical, horizontal)
+    return u / lid, v / lid
 
 
 def ghia_errors(u, v, re_ghia):
@@ -318,31 +386,54 @@ def _add_ghia(ds, re_ghia):
         ds.attrs["ghia_vortex_centre"] = np.asarray(VORTEX_CENTRE_GHIA[re_ghia], dtype=np.float64)
 
 
+def vortex_window(params):
+    """Simulated time over which the summary averages the vortex centre: FIGURE_WINDOW viscous times
+    l^2/nu (0.5 s at Re = 1, as in the paper's runs), at most l/U (at high Re half a viscous time is
+    longer than the run and would average the spin-up)."""
+    return min(FIGURE_WINDOW * params["length"] ** 2 / params["nu"], crossing_time(params))
+
+
 def summary_window(params):
-    return FIGURE_WINDOW * params["length"] ** 2 / params["nu"]
+    """The snapshots of the last ``settling_time`` (Ghia's errors, the steadiness; it holds the
+    vortex window), and half an output interval more, so that the one at its start is kept
+    whatever the rounding of the output times."""
+    return settling_time(params) + 0.5 * params["output_interval"]
 
 
 def figures(snaps, run):
     """``vortex_centre`` of the stream function averaged over the snapshots of the last
-    FIGURE_WINDOW viscous times (``vortex_centre_window``: their first and last time), and
+    ``vortex_window`` (``vortex_centre_window``: their first and last time), and
     ``vortex_centre_last`` of the last snapshot alone. When Re is one of Ghia's: ``ghia_error_last``
     [max |u - u_Ghia|, max |v - v_Ghia|] / U of the last snapshot, and ``ghia_error_mean`` of the
-    centre lines averaged over the snapshots of the last l/U (``ghia_error_window``)."""
-    mean = mean_vortex_centre(snaps, run)
+    centre lines averaged over the snapshots of the last l/U (``ghia_error_window``). Steadiness:
+    ``kinetic_energy_change``, the relative change of the fluid's kinetic energy over the last
+    ``settling_time`` (l/U from Re = 1 up; ``kinetic_energy_change_interval``: the time between the
+    two snapshots compared)."""
+    crossing = crossing_time(run.params)
+    times = [float(snap["time"]) for snap in snaps]
+    t_last = times[-1]
+    change, interval = cavity_steadiness.steadiness(snaps, times, settling_time(run.params))
+    recent = _since(snaps, times, t_last - vortex_window(run.params))
+    mean = mean_vortex_centre(recent, run)
     last = snapshot_vortex_centre(snaps[-1], run)
     out = {"vortex_centre": list(mean), "vortex_centre_last": list(last),
-           "vortex_centre_window": [snaps[0]["time"], snaps[-1]["time"]]}
+           "vortex_centre_window": [recent[0]["time"], t_last],
+           "kinetic_energy_change": change, "kinetic_energy_change_interval": interval}
     ghia = matching_ghia_re(run.params)
     if ghia is not None:
-        t_last = float(snaps[-1]["time"])
-        crossing = run.params["length"] / abs(run.params["lid_velocity"])
-        window = [snap for snap in snaps if snap["time"] >= t_last - crossing]
+        window = _since(snaps, times, t_last - crossing)
         lines = [ghia_profiles(snap, run, ghia) for snap in window]
         out["ghia_error_last"] = list(ghia_errors(*lines[-1], ghia))
         out["ghia_error_mean"] = list(ghia_errors(np.mean([u for u, _ in lines], axis=0),
                                                   np.mean([v for _, v in lines], axis=0), ghia))
         out["ghia_error_window"] = [float(window[0]["time"]), t_last]
     return out
+
+
+def _since(snaps, times, t0):
+    """The snapshots from time t0 on (a slice: a sequence of snapshot files stays one)."""
+    first = next(k for k, t in enumerate(times) if t >= t0)
+    return snaps[first:]
 
 
 def plots(fields, profiles, run):
@@ -353,73 +444,11 @@ def plots(fields, profiles, run):
             "cavity_velocity.png": cavity_plots.velocity(fields, profiles, run.params)}
 
 
-# --- validation checks (`wcsph validate`; solver/validation/checks.py) ------------------------------
-from solver.validation.checks import Target, declare  # noqa: E402  (the block stays at the end)
+def __getattr__(name):
+    """``VALIDATION``: the case's checks (`wcsph validate`), kept beside it in cavity_checks.py
+    and imported only when asked for (that module reads this one's references)."""
+    if name == "VALIDATION":
+        from solver.cases.cavity_checks import VALIDATION
 
-GHIA = "Ghia, Ghia & Shin (1982)"
-RE1 = "Schreiber & Keller (1983); the paper (0.50, 0.765)"
-_PLOTS = ("cavity_centrelines.png", "cavity_velocity.png")
-# Re = U l / nu with U = 1 mm/s and l = 1 mm (l/U = 1 s): Re = 100, 400, 1000 are nu = 1e-8, 2.5e-9,
-# 1e-9 m^2/s. t_end in l/U until the case's own t_end follows Re: 10 at Re = 100 (issue 9's runs),
-# 20 at 400, 30 at 1000; the output interval keeps five or more snapshots in the last l/U.
-GHIA_SETUPS = {100: {"nu": 1e-8, "t_end": 10.0}, 400: {"nu": 2.5e-9, "t_end": 20.0, "output_interval": 0.2},
-               1000: {"nu": 1e-9, "t_end": 30.0, "output_interval": 0.2}}
-
-
-def centres_after(t0):
-    """The vortex centre (x/l, y/l) of every snapshot at t >= t0 (profiles.nc)."""
-    def figure(run):
-        prof = run.profiles()
-        later = prof.time.values >= t0
-        return [(float(x), float(y)) for x, y in zip(prof.vortex_x.values[later], prof.vortex_y.values[later])]
-    return figure
-
-
-def centre_last_crossing(run):
-    """Mean of the snapshots' vortex centres over the last l/U (the summary's ``vortex_centre``
-    averages over half a viscous time, which at Re = 1000 is longer than the run)."""
-    prof = run.profiles()
-    p = run.summary["parameters"]
-    later = prof.time.values >= prof.time.values[-1] - p["length"] / abs(p["lid_velocity"]) - 1e-9
-    return float(prof.vortex_x.values[later].mean()), float(prof.vortex_y.values[later].mean())
-
-
-def _density(name, setup, quick=False):
-    return declare(name, lambda run: run.summary["density_range"], "fluid density range / rho0 (the run "
-                 "succeeding: no fluid particle left)", (0.97, 1.03), "issue 9", Target("range"),
-                 setup=setup, quick=quick)
-
-
-def _ghia_checks(re, n, target):
-    setup = {**GHIA_SETUPS[re], "resolution": n}
-    tag = f"re{re}_{n}"
-    return (
-        declare(f"{tag}_ghia_mean", lambda run: run.figures["ghia_error_mean"],
-              "max |u - Ghia|, |v - Ghia| / U, centre lines averaged over the last l/U", 0.0, GHIA,
-              Target("max", target), setup=setup, plots=_PLOTS),
-        declare(f"{tag}_ghia_last", lambda run: run.figures["ghia_error_last"],
-              "max |u - Ghia|, |v - Ghia| / U, last snapshot (1.5 x the mean's target)", 0.0, GHIA,
-              Target("max", 1.5 * target), setup=setup),
-        _density(f"{tag}_density", setup),
-    )
-
-
-VALIDATION = (
-    declare("re1_40", lambda run: run.figures["vortex_centre"],
-          "vortex centre (x/l, y/l), stream function averaged over the last half viscous time",
-          (0.50, 0.765), RE1, Target("abs", 0.01), quick=True, plots=_PLOTS),
-    _density("re1_40_density", {}, quick=True),
-    declare("re1_40_every", centres_after(1.0), "vortex centre (x/l, y/l) of each snapshot at t >= 1 s",
-          (0.50, 0.765), RE1, Target("abs", 0.01, every=True)),
-    declare("re1_80_every", centres_after(1.0), "vortex centre (x/l, y/l) of each snapshot at t >= 1 s",
-          (0.50, 0.765), RE1, Target("abs", 0.005, every=True), setup={"resolution": 80}, plots=_PLOTS),
-    *_ghia_checks(100, 50, 0.010),
-    *_ghia_checks(100, 100, 0.006),
-    *_ghia_checks(400, 100, 0.015),
-    *_ghia_checks(1000, 100, 0.025),
-    declare("re1000_200_vortex", centre_last_crossing,
-          "primary vortex centre (x/l, y/l), snapshots' centres averaged over the last l/U",
-          VORTEX_CENTRE_GHIA[1000], GHIA, Target("abs", 0.01),
-          setup={**GHIA_SETUPS[1000], "resolution": 200, "output_interval": 0.25}, plots=_PLOTS),
-    _density("re1000_200_density", {**GHIA_SETUPS[1000], "resolution": 200, "output_interval": 0.25}),
-)
+        return VALIDATION
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
