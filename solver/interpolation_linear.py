@@ -100,13 +100,33 @@ def interpolate_linear(points, x, vol, values, h, kernel_id):
     return out
 
 
-def interpolate_fluid_linear(snap, points, kernel_id, h, names=("u", "v")):
-    """As solver.fields.interpolate_fluid (fluid particles only, velocities), by the linear fit."""
-    from solver.fields import fluid_particles
+def fluid_near(snap, point_sets, h):
+    """The fluid particles within reach (the support 2 h) of the bounding box of any of
+    ``point_sets``: (x (N, 2), V (N,), velocity (N, 2)), rows in id order. ``snap``: a
+    solver.snapshots.Snapshot (its pieces are read once, and only these rows are kept) or a dict."""
+    from solver.particles import FLUID
+    from solver.snapshots import as_snapshot
 
-    x, vol, rows = fluid_particles(snap, h)
-    velocity = np.asarray(snap["velocity"], dtype=np.float64)
-    columns = {"u": velocity[:, 0], "v": velocity[:, 1]}
-    values = np.column_stack([columns[name][rows] for name in names])
-    out = interpolate_linear(points, x, vol, values, h, kernel_id)
-    return {name: out[:, k] for k, name in enumerate(names)}
+    reach = SUPPORT * h
+    boxes = [(np.min(p, axis=0) - reach, np.max(p, axis=0) + reach) for p in point_sets if len(p)]
+
+    def near(piece):
+        x = np.asarray(piece["position"])
+        inside = np.zeros(len(x), dtype=bool)
+        for lo, hi in boxes:
+            inside |= np.all((x >= lo) & (x <= hi), axis=1)
+        return inside & (np.asarray(piece["kind"]) == FLUID)
+
+    rows = as_snapshot(snap).select(near, ("kind", "position", "velocity", "mass", "density"))
+    if len(rows["id"]) == 0:
+        raise ValueError("snapshot holds no fluid particles near the points to interpolate")
+    vol = np.asarray(rows["mass"], dtype=np.float64) / np.asarray(rows["density"], dtype=np.float64)
+    return np.asarray(rows["position"], dtype=np.float64), vol, np.asarray(rows["velocity"], dtype=np.float64)
+
+
+def interpolate_fluid_linear(snap, point_sets, kernel_id, h, components):
+    """The fluid velocity component ``components[k]`` (0: u, 1: v) at the points ``point_sets[k]``
+    (M_k, 2), by the linear fit, the snapshot read once: a list of (M_k,) arrays."""
+    x, vol, velocity = fluid_near(snap, point_sets, h)
+    return [interpolate_linear(points, x, vol, velocity[:, c], h, kernel_id)[:, 0]
+            for points, c in zip(point_sets, components)]

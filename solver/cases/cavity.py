@@ -259,8 +259,7 @@ def centreline_velocities(snap, run, vertical, horizontal):
     50 x 50), which the linear fit removes."""
     from solver.interpolation_linear import interpolate_fluid_linear
 
-    u = interpolate_fluid_linear(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"]
-    v = interpolate_fluid_linear(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"]
+    u, v = interpolate_fluid_linear(snap, (vertical, horizontal), run.kernel_id, run.h0, (0, 1))
     return u, v
 
 

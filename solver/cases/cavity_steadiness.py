@@ -8,10 +8,16 @@ from solver.particles import FLUID
 
 
 def kinetic_energy(snap):
-    """sum_fluid m |v|^2 / 2 of a snapshot, J per m of depth."""
-    fluid = np.asarray(snap["kind"]) == FLUID
-    v = np.asarray(snap["velocity"])[fluid]
-    return 0.5 * float(np.sum(np.asarray(snap["mass"])[fluid] * np.sum(v * v, axis=1)))
+    """sum_fluid m |v|^2 / 2 of a snapshot (a solver.snapshots.Snapshot or a dict of columns), J per
+    m of depth, summed over its pieces in id order."""
+    from solver.snapshots import as_snapshot
+
+    def piece_energy(piece):
+        fluid = np.asarray(piece["kind"]) == FLUID
+        v = np.asarray(piece["velocity"])[fluid]
+        return 0.5 * np.sum(np.asarray(piece["mass"])[fluid] * np.sum(v * v, axis=1))
+
+    return float(as_snapshot(snap).sum(piece_energy, ("kind", "velocity", "mass")))
 
 
 def steadiness(snaps, times, crossing):
