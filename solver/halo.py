@@ -9,6 +9,7 @@ An image's position is always computed as (owner's x) + shift, whoever computes 
 distance, and with it every sum, is bitwise the same however the domain is split.
 """
 import numpy as np
+from numba import njit
 
 # the per-particle arrays a halo copies, and those refreshed before each force evaluation
 ALL_FIELDS = ("id", "kind", "x", "v", "rho", "p", "m", "h", "wall_v")
@@ -35,6 +36,58 @@ def image_rows(x, domain, band, shift, x_window=None):
         xs = x[:, d] + s if s != 0.0 else x[:, d]
         keep &= (xs >= lo - band) & (xs < hi + band)
     return np.flatnonzero(keep)
+
+
+@njit(cache=True)
+def _gather1(a, src, buf, c):
+    for k in range(src.shape[0]):
+        buf[k, c] = a[src[k]]
+
+
+@njit(cache=True)
+def _gather2(a, src, buf, c):
+    for k in range(src.shape[0]):
+        for d in range(a.shape[1]):
+            buf[k, c + d] = a[src[k], d]
+
+
+@njit(cache=True)
+def _scatter1(recv, c, a, start):
+    for k in range(recv.shape[0]):
+        a[start + k] = recv[k, c]
+
+
+@njit(cache=True)
+def _scatter2(recv, c, a, start, shifted, shift, axes):
+    for k in range(recv.shape[0]):
+        for d in range(a.shape[1]):
+            a[start + k, d] = recv[k, c + d]
+            if shifted and axes[d]:  # the owner's position, then + shift: PeriodicImages' sum
+                a[start + k, d] += shift[k, d]
+
+
+def gather_rows(a, src, buf, c):
+    """Rows ``src`` of ``a`` into columns c.. of the float64 buffer (ids and kinds are exact in
+    float64); returns the next free column. One compiled copy: no temporary per refresh."""
+    if a.ndim == 1:
+        _gather1(a, src, buf, c)
+        return c + 1
+    _gather2(a, src, buf, c)
+    return c + a.shape[1]
+
+
+def scatter_rows(recv, c, a, start, shift=None, axes=None):
+    """Columns c.. of ``recv`` into rows start.. of ``a`` (plus ``shift`` along ``axes`` when
+    given: the positions of periodic images); returns the next column."""
+    if a.ndim == 1:
+        _scatter1(recv, c, a, start)
+        return c + 1
+    shifted = shift is not None
+    _scatter2(recv, c, a, start, shifted, shift if shifted else _NO_SHIFT, axes if shifted else _NO_AXES)
+    return c + a.shape[1]
+
+
+_NO_SHIFT, _NO_AXES = np.zeros((0, 2)), np.zeros(2, dtype=np.bool_)
 
 
 class PeriodicImages:
@@ -66,6 +119,8 @@ class PeriodicImages:
 
     def refresh(self, arrays, n_own, names):
         """Write the halo rows (n_own onward) of each named array from their owners."""
+        if not self.src.size:  # no images (no periodic axis): nothing to do, at no cost
+            return
         rows = slice(n_own, n_own + self.src.size)
         for name in names:
             a = arrays[name]

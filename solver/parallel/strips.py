@@ -26,6 +26,7 @@ mpi4py is imported lazily, in :func:`mpi`; importing this module does not start 
 :func:`guarded` is the run entry's wrapper: an exception on one rank prints ``wcsph: error: ...``
 from that rank and aborts every rank (MPI_Abort), so a run never hangs.
 """
+import atexit
 import os
 import sys
 import time as clock
@@ -35,7 +36,7 @@ from functools import cached_property
 import numpy as np
 
 from solver.errors import ParameterError
-from solver.halo import image_rows, image_shifts
+from solver.halo import gather_rows, image_rows, image_shifts, scatter_rows
 from solver.parallel.partition import THRESHOLD, Partition
 from solver.particles import Particles
 
@@ -113,6 +114,9 @@ class Strips:
         self.max_ranks = self.part.max_ranks
         self.shifts = [(0.0,) * self.dim] + [tuple(s) for s in image_shifts(domain)]
         self.periodic_axes = [d for d in range(self.dim) if domain.periodic[d]]
+        self.shift_axes = np.array(domain.periodic, dtype=np.bool_)
+        self._plans = {}
+        atexit.register(self._free_plans)  # before mpi4py's MPI_Finalize (atexit runs LIFO)
         self.start_borders = self.initial_borders if borders is None else borders
         self.counts = np.zeros(self.size, dtype=np.int64)
         self.initial_counts = self.counts
@@ -204,6 +208,7 @@ class Strips:
     def select(self, x_owned, band):
         """Choose the owned rows each strip needs, with their shifts; returns the halo size."""
         t0 = clock.perf_counter()
+        self._free_plans()  # the buffers and requests of the last selection
         self.src, send_shift, self.send_counts = self.plan_halo(x_owned, band)
         self.recv_counts = np.empty_like(self.send_counts)
         self.comm.Alltoall(self.send_counts, self.recv_counts)
@@ -233,31 +238,48 @@ class Strips:
         return recv
 
     def refresh(self, arrays, n_own, names):
-        """Write the halo rows (n_own onward) of each named array from their owners."""
+        """Write the halo rows (n_own onward) of each named array from their owners: the rows
+        gathered into one pre-allocated buffer per set of names (compiled copies), exchanged by
+        the persistent requests of that set (one Startall and one Waitall: all peers at once)."""
         t0 = clock.perf_counter()
         cols = [arrays[name] for name in names]
-        widths = [1 if a.ndim == 1 else a.shape[1] for a in cols]
-        send = np.empty((self.src.size, sum(widths)))
+        send, recv, requests = self._buffers(names, cols)
         c = 0
-        for a, w in zip(cols, widths):
-            if a.ndim == 1:
-                send[:, c] = a[self.src]
-            else:
-                send[:, c:c + w] = a[self.src]
-            c += w
-        recv = self._exchange(send)
-        rows = slice(n_own, n_own + recv.shape[0])
+        for a in cols:
+            c = gather_rows(a, self.src, send, c)
+        me = self.rank
+        if requests:
+            self.MPI.Prequest.Startall(requests)
+        if self.send_counts[me]:  # own images (a strip that wraps onto itself)
+            recv[self.recv_off[me]:self.recv_off[me + 1]] = send[self.send_off[me]:self.send_off[me + 1]]
+        if requests:  # none on one rank: no MPI call at all
+            self.MPI.Request.Waitall(requests)
         c = 0
-        for name, a, w in zip(names, cols, widths):
-            if a.ndim == 1:
-                a[rows] = recv[:, c]
-            else:
-                a[rows] = recv[:, c:c + w]
-            if name == "x":  # the owner's position + shift, as PeriodicImages computes it
-                for d in self.periodic_axes:
-                    a[rows, d] += self.recv_shift[:, d]
-            c += w
+        for name, a in zip(names, cols):
+            # x: the owner's position + shift, as PeriodicImages computes it
+            shifted = name == "x" and self.periodic_axes
+            c = scatter_rows(recv, c, a, n_own, self.recv_shift if shifted else None, self.shift_axes)
         self.seconds["refresh"] += clock.perf_counter() - t0
+
+    def _buffers(self, names, cols):
+        """(send, recv, requests) of a set of names, made once per halo selection."""
+        plan = self._plans.get(names)
+        if plan is None:
+            width = sum(1 if a.ndim == 1 else a.shape[1] for a in cols)
+            send = np.empty((self.src.size, width))
+            recv = np.empty((int(self.recv_off[-1]), width))
+            requests = [self.comm.Recv_init([recv[self.recv_off[d]:self.recv_off[d + 1]], self.MPI.DOUBLE],
+                                            source=d, tag=TAG) for d in self.recv_peers]
+            requests += [self.comm.Send_init([send[self.send_off[d]:self.send_off[d + 1]], self.MPI.DOUBLE],
+                                             dest=d, tag=TAG) for d in self.send_peers]
+            plan = self._plans[names] = (send, recv, requests)
+        return plan
+
+    def _free_plans(self):
+        for _, _, requests in getattr(self, "_plans", {}).values():
+            for r in requests:
+                r.Free()
+        self._plans = {}
 
     # --- global reductions -------------------------------------------------------------------------
     def _reduce(self, value, op):
