@@ -38,6 +38,23 @@ def first_bad(x, v, rho, kind, n, lower, upper, check_axis, rho_low, rho_high):
     return OK, -1
 
 
+@njit(cache=True)
+def first_bad_and_displacement(x, v, rho, kind, n, lower, upper, check_axis, rho_low, rho_high,
+                               x_built):
+    """``first_bad`` and, when every row is good, the largest distance a row moved since the
+    lists were built (neighbours.max_displacement), in one compiled call per step."""
+    code, row = first_bad(x, v, rho, kind, n, lower, upper, check_axis, rho_low, rho_high)
+    if code != OK:
+        return code, row, 0.0
+    d2 = 0.0
+    for i in range(n):
+        dx = x[i, 0] - x_built[i, 0]
+        dy = x[i, 1] - x_built[i, 1]
+        if dx * dx + dy * dy > d2:
+            d2 = dx * dx + dy * dy
+    return code, row, d2 ** 0.5
+
+
 class StateCheck:
     """Checks the owned rows of a model against its domain and a density band."""
 
@@ -49,9 +66,13 @@ class StateCheck:
         self.rho_low, self.rho_high = band[0] * rho0, band[1] * rho0
 
     def __call__(self, model, step, time):
+        """Raise Unstable at the first bad owned row; else return the largest displacement since
+        the lists were built (the next step's rebuild test)."""
         p = model.p
-        code, row = first_bad(p.x, p.v, p.rho, p.kind, model.n_own, self.lower, self.upper,
-                              self.check_axis, self.rho_low, self.rho_high)
+        code, row, moved = first_bad_and_displacement(p.x, p.v, p.rho, p.kind, model.n_own,
+                                                      self.lower, self.upper, self.check_axis,
+                                                      self.rho_low, self.rho_high, model.x_built)
         if code != OK:
             raise Unstable(REASONS[code], step, time, int(p.id[row]), tuple(p.x[row]),
                            float(p.rho[row]))
+        return moved

@@ -44,7 +44,7 @@ class Model:
         own = self.p if single else self.owned()
         self.p = None  # let the old rows go before the new ones are built (peak memory)
         self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
-        self.renorm_sums = self.renorm = self.pair_q = None
+        self.renorm_sums = self.renorm = self.pair_q = self._arrays = None
         for d in range(self.domain.dim):  # wrap into the period [lower, upper) of a periodic axis
             L = self.domain.period(d)
             if L is not None:
@@ -61,6 +61,7 @@ class Model:
         n_halo = self.halo.select(own.x, self.scheme.radius)
         self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
         self.v_visc = np.zeros_like(self.p.x)
+        self._arrays = None  # arrays() of the new rows, made on first use
         self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)
         t_lists = clock()
         (self.nbr_start, self.nbr), (self.order, self.hstart, self.hnbr) = self.grid.lists(
@@ -104,9 +105,12 @@ class Model:
         return self.p.take(np.arange(self.n_own))
 
     def arrays(self):
-        a = {f.name: getattr(self.p, f.name) for f in fields(self.p)}
-        a["v_visc"] = self.v_visc
-        return a
+        """The per-row arrays by name (what the halo refreshes); one dict per rebuild, since the
+        step updates the arrays in place (a new dict per pass showed in the fixed cost per step)."""
+        if self._arrays is None:
+            self._arrays = {f.name: getattr(self.p, f.name) for f in fields(self.p)}
+            self._arrays["v_visc"] = self.v_visc
+        return self._arrays
 
     def evaluate(self, shift_sums=False):
         """Rates at the current state; returns (max |mu_ab|, max |a|) for the step-size limits.

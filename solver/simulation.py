@@ -134,13 +134,12 @@ class Simulation:
         """The state check, and the stop request, agreed by every rank (one reduction per step), so
         that all ranks stop at the same step, with the failing rank's message; the same reduction
         carries the largest displacement since the lists were built (the next step's rebuild test)."""
-        error, timer = None, self.model.timer
+        error, timer, moved = None, self.model.timer, 0.0
         t = phase_clock()
         try:
-            self.check(self.model, self.step, self.time)
+            moved = self.check(self.model, self.step, self.time)  # with the displacement
         except Unstable as exc:
             error = exc
-        moved = self.model.max_displacement() if error is None else 0.0
         t = timer.lap("state_check", t)
         self.stop_agreed, error, moved = self.model.halo.agree(self.stop_requested, error, moved)
         timer.lap("reductions", t)
