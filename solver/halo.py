@@ -106,8 +106,9 @@ class PeriodicImages:
         self.src = np.zeros(0, dtype=np.int64)
         self.shift = np.zeros((0, domain.dim))
 
-    def select(self, x_owned, band):
-        """Choose the owned rows to copy and their shifts (call after a neighbour rebuild)."""
+    def select(self, x_owned, band, rows=None):
+        """Choose the owned rows to copy and their shifts (call after a neighbour rebuild);
+        ``rows`` is for the MPI strips' interface (their values sent with the selection)."""
         srcs, shifts = [np.zeros(0, dtype=np.int64)], [np.zeros((0, self.domain.dim))]
         for shift in self.shifts:
             rows = image_rows(x_owned, self.domain, band, shift)

@@ -58,7 +58,9 @@ class Model:
             own = self.halo.migrate(own)
             self.n_own = len(own)
             own = own.take(self.grid.cell_order(own.x, own.id))
-        n_halo = self.halo.select(own.x, self.scheme.radius)
+        # the MPI strips send the selected rows' values with the selection (one round of messages)
+        rows = None if single else {f.name: getattr(own, f.name) for f in fields(own)}
+        n_halo = self.halo.select(own.x, self.scheme.radius, rows)
         self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
         self.v_visc = np.zeros_like(self.p.x)
         self._arrays = None  # arrays() of the new rows, made on first use

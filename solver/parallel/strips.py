@@ -4,9 +4,10 @@ The partition (which rank owns which x, the borders and their rebalancing, the m
 solver/parallel/partition.py, pure numpy; this module moves the rows. :class:`Strips` is the halo of
 solver/halo.py for several ranks:
 
-* ``migrate(owned)`` (at each neighbour rebuild): the global histogram of x over the bins
-  (Allreduce) gives every rank the same loads and, above the threshold, the same new borders; then
-  the rows that crossed a border go to their new owner (Alltoallv of packed float64 rows). The first
+* ``migrate(owned)`` (at each neighbour rebuild): every rank's histogram of x over the bins (one
+  Allreduce of a ranks x bins array) gives every rank the same loads and, above the threshold, the
+  same new borders, and how many rows each rank sends to each; then the rows that crossed a border
+  go to their new owner (Alltoallv of packed float64 rows). The first
   call, where every rank holds the whole case, only keeps this strip's rows.
 * ``select(x_owned, band)``: for each destination strip d and each shift s (zero, and the periodic
   images' shifts ``halo.image_shifts(domain)``: along x, along y and at the corners), every owned
@@ -16,8 +17,11 @@ solver/halo.py for several ranks:
   any rank along a periodic y) sends those images to itself. The receiver adds the shift (a vector)
   to the owner's position along the periodic axes, exactly as PeriodicImages does, so a pair's
   distance and every sum are bitwise the same on any number of ranks.
+  ``select(x, band, rows)`` sends the rows' values with the selection (sized by MPI_Probe): a
+  rebuild is three rounds of messages (Allreduce, Alltoallv, this), not six.
 * ``refresh(arrays, n_own, names)`` (between stages, the hot path): the same rows, values only,
-  packed into one float64 buffer per call and exchanged with Irecv/Isend with the peers only.
+  copied by compiled loops into a float64 buffer made once per selection and set of names, and
+  exchanged with the peers only by that set's persistent requests (Startall, Waitall).
 * ``min``/``max``/``sum`` (Allreduce of one value), ``agree`` (once per step: the stop request and the
   state check, so every rank stops at the same step with the failing rank's message) and ``gather``
   (the owned rows to rank 0 at output times).
@@ -36,7 +40,7 @@ from functools import cached_property
 import numpy as np
 
 from solver.errors import ParameterError
-from solver.halo import gather_rows, image_rows, image_shifts, scatter_rows
+from solver.halo import ALL_FIELDS, gather_rows, image_rows, image_shifts, scatter_rows
 from solver.parallel.partition import THRESHOLD, Partition
 from solver.particles import Particles
 
@@ -116,6 +120,7 @@ class Strips:
         self.periodic_axes = [d for d in range(self.dim) if domain.periodic[d]]
         self.shift_axes = np.array(domain.periodic, dtype=np.bool_)
         self._plans = {}
+        self._selected = None  # the ALL_FIELDS rows that came with the last selection
         atexit.register(self._free_plans)  # before mpi4py's MPI_Finalize (atexit runs LIFO)
         self.start_borders = self.initial_borders if borders is None else borders
         self.counts = np.zeros(self.size, dtype=np.int64)
@@ -161,13 +166,17 @@ class Strips:
             self.seconds["migrate"] += clock.perf_counter() - t0
             return own
         self.rebuilds += 1
-        hist = part.histogram(own.x[:, 0])
-        self.comm.Allreduce(self.MPI.IN_PLACE, hist, op=self.MPI.SUM)
-        self.counts, moved = part.rebalance(hist)
+        # every rank's histogram, row by row (a size x bins sum): the global one for the
+        # borders, and what each rank holds in this strip's bins, i.e. how many rows it will send
+        # here, so no Alltoall of the counts is needed
+        per_rank = np.zeros((self.size, part.nbins), dtype=np.int64)
+        per_rank[self.rank] = part.histogram(own.x[:, 0])
+        self.comm.Allreduce(self.MPI.IN_PLACE, per_rank, op=self.MPI.SUM)
+        self.counts, moved = part.rebalance(per_rank.sum(axis=0))
         self.rebalances += int(moved)
         stay, leave, send_counts = part.plan(own.x[:, 0], self.rank)
-        recv_counts = np.empty_like(send_counts)
-        self.comm.Alltoall(send_counts, recv_counts)
+        recv_counts = per_rank[:, part.owner(np.arange(part.nbins)) == self.rank].sum(axis=1)
+        recv_counts[self.rank] = 0
         send = pack(own, leave)
         width = send.shape[1]
         recv = np.empty((int(recv_counts.sum()), width))
@@ -205,20 +214,63 @@ class Strips:
                 counts[d] += rows.size
         return np.concatenate(srcs), np.concatenate(shift_of), counts
 
-    def select(self, x_owned, band):
-        """Choose the owned rows each strip needs, with their shifts; returns the halo size."""
+    def select(self, x_owned, band, rows=None):
+        """Choose the owned rows each strip needs, with their shifts; returns the halo size.
+
+        ``rows`` (the owned arrays by name, ALL_FIELDS): their values travel with the selection,
+        in the same message per peer (its length found by MPI_Probe instead of an Alltoall of the
+        counts), and the next ``refresh`` of ALL_FIELDS writes them without exchanging again:
+        one round of messages for the rebuild's halo instead of three."""
         t0 = clock.perf_counter()
         self._free_plans()  # the buffers and requests of the last selection
         self.src, send_shift, self.send_counts = self.plan_halo(x_owned, band)
-        self.recv_counts = np.empty_like(self.send_counts)
-        self.comm.Alltoall(self.send_counts, self.recv_counts)
         self.send_off = _offsets(self.send_counts, total=True)
+        if rows is None:
+            self.recv_counts = np.empty_like(self.send_counts)
+            self.comm.Alltoall(self.send_counts, self.recv_counts)
+            self._peers()
+            self.recv_shift = self._exchange(np.ascontiguousarray(send_shift))
+        else:
+            self._selected = self._select_with(rows, send_shift)
+        self.seconds["select"] += clock.perf_counter() - t0
+        return int(self.recv_off[-1])
+
+    def _peers(self):
         self.recv_off = _offsets(self.recv_counts, total=True)
         self.send_peers = [d for d in range(self.size) if self.send_counts[d] and d != self.rank]
         self.recv_peers = [d for d in range(self.size) if self.recv_counts[d] and d != self.rank]
-        self.recv_shift = self._exchange(np.ascontiguousarray(send_shift))
-        self.seconds["select"] += clock.perf_counter() - t0
-        return int(self.recv_off[-1])
+
+    def _select_with(self, rows, send_shift):
+        """The selection's exchange with the rows' ALL_FIELDS values: one message to every other
+        rank (empty ones too, so each knows whom to expect), sized on arrival by a probe; returns
+        the received ALL_FIELDS columns (the shifts are kept in ``recv_shift``)."""
+        MPI, me = self.MPI, self.rank
+        cols = [rows[name] for name in ALL_FIELDS]
+        width = sum(1 if a.ndim == 1 else a.shape[1] for a in cols)
+        send = np.empty((self.src.size, width + self.dim))
+        c = 0
+        for a in cols:
+            c = gather_rows(a, self.src, send, c)
+        send[:, width:] = send_shift
+        others = [d for d in range(self.size) if d != me]
+        requests = [self.comm.Isend([send[self.send_off[d]:self.send_off[d + 1]], MPI.DOUBLE], dest=d, tag=TAG)
+                    for d in others]
+        self.recv_counts = np.zeros(self.size, dtype=np.int64)
+        self.recv_counts[me] = self.send_counts[me]
+        status = MPI.Status()
+        for d in others:
+            self.comm.Probe(source=d, tag=TAG, status=status)
+            self.recv_counts[d] = status.Get_count(MPI.DOUBLE) // send.shape[1]
+        self._peers()
+        recv = np.empty((int(self.recv_off[-1]), send.shape[1]))
+        for d in others:
+            self.comm.Recv([recv[self.recv_off[d]:self.recv_off[d + 1]], MPI.DOUBLE], source=d, tag=TAG)
+        if self.send_counts[me]:  # own images (a strip that wraps onto itself)
+            recv[self.recv_off[me]:self.recv_off[me + 1]] = send[self.send_off[me]:self.send_off[me + 1]]
+        if requests:
+            MPI.Request.Waitall(requests)
+        self.recv_shift = np.ascontiguousarray(recv[:, width:])
+        return recv
 
     def _exchange(self, send):
         """Rows grouped by destination (send_off) -> rows grouped by source (recv_off)."""
@@ -243,6 +295,11 @@ class Strips:
         the persistent requests of that set (one Startall and one Waitall: all peers at once)."""
         t0 = clock.perf_counter()
         cols = [arrays[name] for name in names]
+        if self._selected is not None and tuple(names) == ALL_FIELDS:  # came with the selection
+            recv, self._selected = self._selected, None
+            self._scatter(recv, names, cols, n_own)
+            self.seconds["refresh"] += clock.perf_counter() - t0
+            return
         send, recv, requests = self._buffers(names, cols)
         c = 0
         for a in cols:
@@ -254,12 +311,15 @@ class Strips:
             recv[self.recv_off[me]:self.recv_off[me + 1]] = send[self.send_off[me]:self.send_off[me + 1]]
         if requests:  # none on one rank: no MPI call at all
             self.MPI.Request.Waitall(requests)
+        self._scatter(recv, names, cols, n_own)
+        self.seconds["refresh"] += clock.perf_counter() - t0
+
+    def _scatter(self, recv, names, cols, n_own):
         c = 0
         for name, a in zip(names, cols):
             # x: the owner's position + shift, as PeriodicImages computes it
             shifted = name == "x" and self.periodic_axes
             c = scatter_rows(recv, c, a, n_own, self.recv_shift if shifted else None, self.shift_axes)
-        self.seconds["refresh"] += clock.perf_counter() - t0
 
     def _buffers(self, names, cols):
         """(send, recv, requests) of a set of names, made once per halo selection."""

@@ -245,3 +245,30 @@ def test_image_rows_of_a_strip_window():
     assert list(image_rows(x, domain, 0.1, (0.0, LY), x_window=(0.4, 0.6))) == [1]
     assert list(image_rows(x, domain, 0.1, (-LX, -LY), x_window=(-np.inf, 0.1))) == [2]
     assert list(image_rows(x, domain, 0.1, (LX, 0.0))) == [0]
+
+
+def test_compiled_row_copies_are_the_numpy_copies_bit_for_bit():
+    """gather_rows/scatter_rows (the MPI refresh's copies): ids, kinds and values exact through the
+    float64 buffer, and an image's position is the owner's plus the shift along periodic axes
+    only (the sum PeriodicImages computes)."""
+    from solver.halo import gather_rows, scatter_rows
+
+    rng = np.random.default_rng(5)
+    n, n_halo = 50, 12
+    ids = np.concatenate([rng.choice(2**53, n, replace=False), np.zeros(n_halo, dtype=np.int64)])
+    kind = np.concatenate([rng.integers(0, 3, n).astype(np.int8), np.zeros(n_halo, dtype=np.int8)])
+    x = np.concatenate([rng.normal(size=(n, 2)), np.zeros((n_halo, 2))])
+    x[0] = (-0.0, 1e-300)
+    src = rng.integers(0, n, n_halo)
+    src[0] = 0
+    shift = rng.normal(size=(n_halo, 2))
+    buf = np.empty((n_halo, 4))
+    assert gather_rows(x, src, buf, gather_rows(kind, src, buf, gather_rows(ids, src, buf, 0))) == 4
+    c = scatter_rows(buf, 0, ids, n)
+    c = scatter_rows(buf, c, kind, n)
+    axes = np.array([True, False])
+    assert scatter_rows(buf, c, x, n, shift, axes) == 4
+    assert (ids[n:] == ids[src]).all() and (kind[n:] == kind[src]).all()
+    want = x[src].copy()
+    want[:, 0] += shift[:, 0]
+    assert want.tobytes() == x[n:].tobytes()  # y: the owner's, -0.0 kept; x: owner + shift
