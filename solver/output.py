@@ -178,10 +178,47 @@ class Outputs:
             check_snapshot(snap)
         snap = as_snapshot(snap)
         self.phase_seconds.append({})
-        with self._phase("particles"):
-            index = self.particles.append(snap)
-        self._derived(snap)
+        index = self._derived(snap, self.particles.append)
         return self.particles.path(index)
+
+    def _derived(self, snap, particles=None):
+        """Every file's share of one snapshot from ONE pass over its pieces (solver/one_pass.py):
+        the particle file (``particles``: ParticleFiles.append, or None on resume, where the
+        snapshot is that file), the VTKHDF step, the fields' and the profiles' sums; then the
+        NetCDF appends. Returns what ``particles`` returned. Each consumer's own seconds go to
+        ``phase_seconds`` and the whole pass (the pieces' gather included) as ``pass``."""
+        from solver.one_pass import one_pass
+
+        consumers = {} if particles is None else {"particles": particles}
+        after = None if particles is None else "particles"
+        consumers.update(vtkhdf=lambda s: self._vtkhdf_step(s, after),
+                         fields=lambda s: grid_fields(s, self.run),
+                         profiles=lambda s: self.run.case.profiles(s, self.run))
+        with self._phase("pass"):
+            results, seconds, rounds = one_pass(snap, consumers)
+        if self.phase_seconds:
+            self.phase_seconds[-1].update(seconds, rounds=rounds)
+        times = np.asarray([float(snap["time"])])
+        with self._phase("netcdf"):
+            self.fields.append(fields_dataset(times, [results["fields"]], self.params_json, self.attrs))
+            profiles = self.run.case.profiles_dataset(times, [results["profiles"]], self.run)
+            profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
+            self.profiles.append(profiles)
+        for name in (VTKHDF, FIELDS, PROFILES):
+            self._note(self.dir / name)
+        return results.get("particles")
+
+    def _vtkhdf_step(self, snap, after):
+        """The snapshot's VTKHDF step, published only once the consumer ``after`` (the particle
+        file; None: none) has returned without an error."""
+        if self.fields.count == 0:
+            vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
+
+        def commit():
+            if after is not None and snap.ended(after) is not None:
+                raise OSError("the snapshot's particle file was not written; its VTKHDF step is left out")
+
+        vtkhdf.append(self.dir / VTKHDF, snap, commit)
 
     @contextmanager
     def _phase(self, name):
@@ -191,24 +228,6 @@ class Outputs:
         finally:
             if self.phase_seconds:
                 self.phase_seconds[-1][name] = time.perf_counter() - start
-
-    def _derived(self, snap):
-        with self._phase("fields"):
-            fields = grid_fields(snap, self.run)
-        with self._phase("profiles"):
-            frame = self.run.case.profiles(snap, self.run)
-        times = np.asarray([float(snap["time"])])
-        with self._phase("vtkhdf"):
-            if self.fields.count == 0:
-                vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
-            vtkhdf.append(self.dir / VTKHDF, snap)
-        with self._phase("netcdf"):
-            self.fields.append(fields_dataset(times, [fields], self.params_json, self.attrs))
-            profiles = self.run.case.profiles_dataset(times, [frame], self.run)
-            profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
-            self.profiles.append(profiles)
-        for name in (VTKHDF, FIELDS, PROFILES):
-            self._note(self.dir / name)
 
     def fields_dataset(self):
         """fields.nc as an xarray Dataset (every snapshot so far)."""

@@ -75,10 +75,10 @@ def create(path, n_points, attrs=None):
             _series(steps, name, 4, np.int64)
 
 
-def append(path, snap):
+def append(path, snap, commit=None):
     """Add one step (``snap``: solver.snapshots.Snapshot) at the snapshot's time, its rows written
     a piece at a time; the step's entries in ``Steps`` come last, so a step that failed half-way
-    is not one VTK reads."""
+    is not one VTK reads. ``commit()``, called before those entries, may raise to leave it so."""
     n = snap.count
     with h5py.File(path, "a", rdcc_nbytes=CHUNK_CACHE) as f:
         g = f["VTKHDF"]
@@ -105,6 +105,8 @@ def append(path, snap):
         snap.each([key for _, key, _ in targets], write)
         if done[0] != n:
             raise ValueError(f"snapshot gave {done[0]} rows, not its count {n}")
+        if commit is not None:
+            commit()  # raises when the step must not be published (another file failed)
         _grow(g["NumberOfPoints"], [n])
         for topology in TOPOLOGIES:
             cells = n if topology == "Vertices" else 0
