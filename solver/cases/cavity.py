@@ -182,26 +182,57 @@ def cell_centres(n):
     return (np.arange(n) + 0.5) / n
 
 
-def centrelines(snap, run):
-    """dict(y_line=y/l, u=u/U on x = l/2, x_line=x/l, v=v/U on y = l/2), 1D arrays."""
+def interpolate_sets(snap, run, sets):
+    """u and v of the fluid at several sets of points (name -> (M, 2) in m) in ONE pass over the
+    snapshot's pieces: name -> (u, v). Each point's Shepard sums are its own (solver/interpolation.py
+    ShepardSums), so the values are bitwise those of one interpolation per set."""
+    points = np.concatenate(list(sets.values()))
+    out = interpolate_fluid(snap, points, run.kernel_id, run.h0, names=("u", "v"))
+    ends = np.cumsum([0] + [len(p) for p in sets.values()])
+    return {name: (out["u"][a:b], out["v"][a:b]) for name, a, b in zip(sets, ends[:-1], ends[1:])}
+
+
+def centreline_points(run):
+    """(s, points on x = l/2 at y = s l, points on y = l/2 at x = s l)."""
     params = run.params
-    length, lid = params["length"], params["lid_velocity"]
+    length = params["length"]
     s = cell_centres(max(100, grid_points_per_length(params)))
     half = np.full_like(s, 0.5)
-    vertical = np.column_stack([half, s]) * length
-    horizontal = np.column_stack([s, half]) * length
-    u = interpolate_fluid(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"]
-    v = interpolate_fluid(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"]
+    return s, np.column_stack([half, s]) * length, np.column_stack([s, half]) * length
+
+
+def centrelines_of(s, u, v, run):
+    """The centre-line dict of u on the vertical line and v on the horizontal one (m/s)."""
+    lid = run.params["lid_velocity"]
     return {"y_line": s, "u": u / lid, "x_line": s.copy(), "v": v / lid}
+
+
+def centrelines(snap, run):
+    """dict(y_line=y/l, u=u/U on x = l/2, x_line=x/l, v=v/U on y = l/2), 1D arrays."""
+    s, vertical, horizontal = centreline_points(run)
+    at = interpolate_sets(snap, run, {"vertical": vertical, "horizontal": horizontal})
+    return centrelines_of(s, at["vertical"][0], at["horizontal"][1], run)
+
+
+def vortex_points(run):
+    """The (VORTEX_GRID, VORTEX_GRID) cell-centred grid of the stream function, raveled (m)."""
+    length = run.params["length"]
+    s = cell_centres(VORTEX_GRID)
+    gx, gy = np.meshgrid(s * length, s * length)
+    return np.column_stack([gx.ravel(), gy.ravel()])
 
 
 def snapshot_stream_function(snap, run):
     """(s, psi): cell-centred coordinates s (units of l) and psi = int_0^y u dy' on that grid."""
+    u = interpolate_fluid(snap, vortex_points(run), run.kernel_id, run.h0, names=("u",))["u"]
+    return stream_function_of(u, run)
+
+
+def stream_function_of(u, run):
+    """(s, psi) of u (m/s) at :func:`vortex_points`."""
     length = run.params["length"]
     s = cell_centres(VORTEX_GRID)
-    gx, gy = np.meshgrid(s * length, s * length)
-    points = np.column_stack([gx.ravel(), gy.ravel()])
-    u = interpolate_fluid(snap, points, run.kernel_id, run.h0, names=("u",))["u"].reshape(gy.shape)
+    u = u.reshape(VORTEX_GRID, VORTEX_GRID)
     # Walls have u = 0 outside the fluid; NaN (no particle in reach) contributes nothing either.
     u = np.nan_to_num(u)
     dy = length / VORTEX_GRID
@@ -240,15 +271,20 @@ def ghia_points(re_ghia):
     return yg[iy], us[re_ghia][iy], xg[ix], vs[re_ghia][ix]
 
 
+def ghia_line_points(run, re_ghia):
+    """Ghia's interior points on x = l/2 and on y = l/2 (m)."""
+    length = run.params["length"]
+    yg, _, xg, _ = ghia_points(re_ghia)
+    return (np.column_stack([np.full_like(yg, 0.5), yg]) * length,
+            np.column_stack([xg, np.full_like(xg, 0.5)]) * length)
+
+
 def ghia_profiles(snap, run, re_ghia):
     """u/U and v/U of the snapshot at Ghia's interior centre-line points."""
-    length, lid = run.params["length"], run.params["lid_velocity"]
-    yg, _, xg, _ = ghia_points(re_ghia)
-    vertical = np.column_stack([np.full_like(yg, 0.5), yg]) * length
-    horizontal = np.column_stack([xg, np.full_like(xg, 0.5)]) * length
-    u = interpolate_fluid(snap, vertical, run.kernel_id, run.h0, names=("u",))["u"] / lid
-    v = interpolate_fluid(snap, horizontal, run.kernel_id, run.h0, names=("v",))["v"] / lid
-    return u, v
+    vertical, horizontal = ghia_line_points(run, re_ghia)
+    at = interpolate_sets(snap, run, {"vertical": vertical, "horizontal": horizontal})
+    lid = run.params["lid_velocity"]
+    return at["vertical"][0] / lid, at["horizontal"][1] / lid
 
 
 def ghia_errors(u, v, re_ghia):
@@ -260,11 +296,18 @@ def ghia_errors(u, v, re_ghia):
 def profiles(snap, run):
     """Centre lines and the vortex centre of one snapshot (and Ghia's errors when Re is one of
     theirs): one dict."""
-    out = centrelines(snap, run)
-    out["vortex_x"], out["vortex_y"] = snapshot_vortex_centre(snap, run)
     ghia = matching_ghia_re(run.params)
+    s, vertical, horizontal = centreline_points(run)
+    sets = {"vertical": vertical, "horizontal": horizontal, "vortex": vortex_points(run)}
     if ghia is not None:
-        out["ghia_u_error"], out["ghia_v_error"] = ghia_errors(*ghia_profiles(snap, run, ghia), ghia)
+        sets["ghia_vertical"], sets["ghia_horizontal"] = ghia_line_points(run, ghia)
+    at = interpolate_sets(snap, run, sets)  # one pass over the pieces for every point
+    out = centrelines_of(s, at["vertical"][0], at["horizontal"][1], run)
+    out["vortex_x"], out["vortex_y"] = vortex_centre_of(*stream_function_of(at["vortex"][0], run))
+    if ghia is not None:
+        lid = run.params["lid_velocity"]
+        u, v = at["ghia_vertical"][0] / lid, at["ghia_horizontal"][1] / lid
+        out["ghia_u_error"], out["ghia_v_error"] = ghia_errors(u, v, ghia)
     return out
 
 

@@ -267,3 +267,25 @@ def test_ghia_errors_when_re_matches(cavity_run):
                                  [cavity.profiles(s, run) for s in snaps], run)
     assert ds.ghia_u_error.dims == ("time",) and float(ds.ghia_u_error[-1]) == frame["ghia_u_error"]
     assert "ghia_u_error" not in cavity.profiles(snaps[-1], resolve("cavity", params))  # Re = 1
+
+
+def test_cavity_profiles_read_the_pieces_once_and_equal_each_diagnostic_read_alone(cavity_run):
+    """One interpolation of every point set (centre lines, the stream-function grid, Ghia's points):
+    each point's sums are its own, so the values are bitwise those of one pass per set."""
+    from solver.snapshots import as_snapshot
+
+    _, params, snaps, _, _ = cavity_run
+    run = resolve("cavity", {"resolution": 40, "nu": params["lid_velocity"] * params["length"] / 100.0})
+    snap = as_snapshot(snaps[-1])
+    passes = []
+    real = snap.stream.each
+    snap.stream.each = lambda names, fn: (passes.append(names), real(names, fn))[1]
+    frame = cavity.profiles(snap, run)
+    assert len(passes) == 1
+    lines = cavity.centrelines(snaps[-1], run)
+    for key in ("u", "v", "y_line", "x_line"):
+        np.testing.assert_array_equal(frame[key], lines[key])
+    assert (frame["vortex_x"], frame["vortex_y"]) == cavity.snapshot_vortex_centre(snaps[-1], run)
+    u, v = cavity.ghia_profiles(snaps[-1], run, 100)
+    _, ug, _, vg = cavity.ghia_points(100)
+    assert frame["ghia_u_error"] == np.abs(u - ug).max() and frame["ghia_v_error"] == np.abs(v - vg).max()
