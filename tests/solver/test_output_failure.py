@@ -44,4 +44,8 @@ def test_a_full_disk_during_a_run_fails_it_cleanly_and_keeps_what_was_written(tm
     with h5py.File(out / "particles.h5") as f:
         assert list(f["snapshots"]) == ["000000", "000001"]
         assert f["snapshots/000001"].attrs["time"] == 0.05
+    with h5py.File(out / "particles.vtkhdf") as f:  # the failed snapshot's step left out
+        assert f["VTKHDF/Steps"].attrs["NSteps"] == 2
+    with h5py.File(out / "fields.nc") as f:
+        assert f["time"].shape == (2,)
     assert not list(out.rglob(".*.tmp"))
