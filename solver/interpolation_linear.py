@@ -86,9 +86,13 @@ def interpolate_linear(points, x, vol, values, h, kernel_id):
     points = np.ascontiguousarray(points, dtype=np.float64)
     x = np.ascontiguousarray(x, dtype=np.float64)
     values = np.ascontiguousarray(np.atleast_2d(values.T).T, dtype=np.float64)
-    lower = np.minimum(points.min(axis=0), x.min(axis=0)) - SUPPORT * h
-    upper = np.maximum(points.max(axis=0), x.max(axis=0)) + SUPPORT * h
-    grid = Grid(lower, upper, SUPPORT * h)
+    cell = SUPPORT * h
+    # The cells on one lattice through the origin, whatever the particles and points: a point's sums
+    # then run over the same cells in the same order for any selection that holds its neighbours,
+    # so the fit at a point does not depend on which other points were asked for with it.
+    lower = np.floor((np.minimum(points.min(axis=0), x.min(axis=0)) - cell) / cell) * cell
+    upper = np.maximum(points.max(axis=0), x.max(axis=0)) + cell
+    grid = Grid(lower, upper, cell)
     n = x.shape[0]
     cx = np.empty(n, dtype=np.int64)
     cy = np.empty(n, dtype=np.int64)
@@ -124,9 +128,8 @@ def fluid_near(snap, point_sets, h):
     return np.asarray(rows["position"], dtype=np.float64), vol, np.asarray(rows["velocity"], dtype=np.float64)
 
 
-def interpolate_fluid_linear(snap, point_sets, kernel_id, h, components):
-    """The fluid velocity component ``components[k]`` (0: u, 1: v) at the points ``point_sets[k]``
-    (M_k, 2), by the linear fit, the snapshot read once: a list of (M_k,) arrays."""
+def interpolate_fluid_linear(snap, point_sets, kernel_id, h):
+    """The fluid velocity (u, v) at each set of points ``point_sets[k]`` (M_k, 2), by the linear
+    fit, the snapshot read once: a list of (M_k, 2) arrays."""
     x, vol, velocity = fluid_near(snap, point_sets, h)
-    return [interpolate_linear(points, x, vol, velocity[:, c], h, kernel_id)[:, 0]
-            for points, c in zip(point_sets, components)]
+    return [interpolate_linear(points, x, vol, velocity, h, kernel_id) for points in point_sets]
