@@ -49,6 +49,12 @@ NEW_NUMERICS = {"continuity_form": "renormalised", "shifting_form": "delta_plus"
                 "density_diffusion": "antuono"}
 
 
+# the issue's configuration, every case's default before issue 9's numerics: plain continuity, no
+# density diffusion, no shifting (the first bench; with {} it would time the new defaults twice)
+ISSUE_NUMERICS = {"continuity_form": "plain", "shifting_form": "skillen", "shifting": 0.0,
+                  "density_diffusion": "none"}
+
+
 def print_phases(r):
     """The loop's time per phase, the fixed cost per step and a rebuild against a force pass."""
     loop = r["loop_seconds"]
@@ -69,7 +75,8 @@ def print_phases(r):
 def main(steps=100, resolution=200):
     start = time.perf_counter()
     rates = []
-    for label, overrides in (("the issue's numerics", {}), ("the new default numerics", NEW_NUMERICS)):
+    for label, overrides in (("the issue's numerics", ISSUE_NUMERICS),
+                              ("the new default numerics", NEW_NUMERICS)):
         r = measure(resolution, steps, **overrides)
         rates.append(r["particle_steps_per_second"])
         print(f"{BENCH_CASE} resolution={resolution}, wendland_c2, h=1.414 dx, one process, {label}"
@@ -79,7 +86,8 @@ def main(steps=100, resolution=200):
         print(f"  JIT / cache load          {r['jit_seconds']:.2f} s")
         print(f"  loop                      {r['loop_seconds']:.2f} s "
               f"({r['loop_cpu_seconds']:.2f} s of CPU: a figure that a shared machine's load inflates less)")
-        print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M")
+        print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M "
+              f"({r['particles'] * r['steps'] / r['loop_cpu_seconds'] / 1e6:.3f} M per CPU second)")
         print(f"  peak memory               {r['peak_bytes_per_particle']:.0f} bytes per particle")
         print("  time per phase")
         print_phases(r)
@@ -89,7 +97,8 @@ def main(steps=100, resolution=200):
           + ", the case's kernel, "
           f"one process, {r['particles']} particles, {r['steps']} steps")
     print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M "
-          f"({r['particle_steps_per_second'] / rates[0]:.0%} of the first bench above)")
+          f"({r['particle_steps_per_second'] / rates[0]:.0%} of the first bench above; "
+          f"{r['particles'] * r['steps'] / r['loop_cpu_seconds'] / 1e6:.3f} M per CPU second)")
     print("  time per phase")
     print_phases(r)
     print(f"  total                     {time.perf_counter() - start:.1f} s")
