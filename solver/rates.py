@@ -88,17 +88,13 @@ def renormalisation_pass(kernel, repulsive, with_gradient, const_h):
             i = np.uint32(order[a])
             fluid_i = kind[i] == 0
             vol_i = m[i] / rho[i]
-            xi = x[i, 0]  # in registers: the stores to sums could alias x
-            yi = x[i, 1]
-            rho_i = rho[i]
-            s0, s1, s2, s3, s4 = sums[i, 0], sums[i, 1], sums[i, 2], sums[i, 3], sums[i, 4]
             for k in range(hstart[a], hstart[a + 1]):
                 j = np.uint32(hnbr[k])
                 fluid_j = kind[j] == 0
                 if repulsive and not (fluid_i and fluid_j):
                     continue
-                dx = xi - x[j, 0]
-                dy = yi - x[j, 1]
+                dx = x[i, 0] - x[j, 0]
+                dy = x[i, 1] - x[j, 1]
                 r2 = dx * dx + dy * dy
                 if const_h:
                     rs = rs_const
@@ -113,21 +109,10 @@ def renormalisation_pass(kernel, repulsive, with_gradient, const_h):
                 gx = f * dx
                 gy = f * dy
                 vol_j = m[j] / rho[j]
-                mxx, mxy, myy = renormalisation_terms.pair_products(dx, dy, gx, gy)
-                s0 += vol_j * mxx
-                s1 += vol_j * mxy
-                s2 += vol_j * myy
-                renormalisation_terms.add_to_j(sums, j, mxx, mxy, myy, vol_i)
+                renormalisation_terms.accumulate(sums, i, j, dx, dy, gx, gy, vol_i, vol_j)
                 if with_gradient:
-                    d = rho[j] - rho_i
-                    s3 += vol_j * d * gx
-                    s4 += vol_j * d * gy
-                    density_diffusion.add_gradient_to_j(sums, 3, j, gx, gy, vol_i, d)
-            # row i's sums back (kept in registers over the row: the same sums in the same order
-            # as adding to memory per pair, since no other pair of this row touches row i)
-            sums[i, 0], sums[i, 1], sums[i, 2] = s0, s1, s2
-            if with_gradient:
-                sums[i, 3], sums[i, 4] = s3, s4
+                    density_diffusion.accumulate_gradient(sums, 3, i, j, gx, gy, vol_i, vol_j,
+                                                          rho[i], rho[j])
         for i in range(n_own):
             if kind[i] != 0:
                 out[i, 0] = 1.0
@@ -256,11 +241,6 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
         h_const = h[0] if n_all else 1.0  # constant h (the usual case): h_ab, 2 h_ab, 1/h_ab fixed
         rs2_const = (support * h_const) ** 2
         inv_h_const = 1.0 / h_const
-        # delta+ W(dx) at a constant h: one number, not one kernel evaluation per pair (the
-        # expression is the pair's own, so it is the same number)
-        wq_dx_const = 0.0
-        if with_shift and shift_form != 0 and const_h:
-            wq_dx_const = rounded(w_q(kernel, dx0 * inv_h_const))
         max_mu = 0.0
         for a in range(n_all):
             i = np.uint32(order[a])
@@ -276,26 +256,9 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
             rhoi = q[i, 8]
             hi = q[i, 9]
             ci = sound_speed(rhoi, rho0, c0)
-            # row i's L and <grad rho>^L in registers: the stores of the pair loop could alias
-            # them, so the compiler would reload them per pair
-            lxx_i = lxy_i = lyy_i = gri_x = gri_y = 0.0
-            if renormalised or diffusion == density_diffusion.ANTUONO:
-                lxx_i = renorm[i, 0]
-                lxy_i = renorm[i, 1]
-                lyy_i = renorm[i, 2]
-                gri_x = renorm[i, 3]
-                gri_y = renorm[i, 4]
             ax = 0.0
             ay = 0.0
             dr = 0.0
-            # row i's shifting sums in registers from what the rows before added (the same sums in
-            # the same order as adding to memory per pair: no other pair of this row touches row i)
-            g0 = g1 = g2 = g3 = g4 = g5 = g6 = g8 = g9 = 0.0
-            if with_shift:
-                g0, g1, g2 = shift_grad[i, 0], shift_grad[i, 1], shift_grad[i, 2]
-                g3, g4, g5, g6 = shift_grad[i, 3], shift_grad[i, 4], shift_grad[i, 5], shift_grad[i, 6]
-                if shift_density:
-                    g8, g9 = shift_grad[i, 8], shift_grad[i, 9]
             for k in range(hstart[a], hstart[a + 1]):
                 j = np.uint32(hnbr[k])  # unsigned: no negative-index wraparound test per access
                 fluid_j = kind[j] == 0
@@ -344,7 +307,8 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                     # (walls have L = identity). One expression for both, with the operands chosen,
                     # so that the plain form compiles to exactly the arithmetic it always had.
                     if renormalised:
-                        lix, liy = renormalisation_terms.apply(lxx_i, lxy_i, lyy_i, gx, gy)
+                        lix, liy = renormalisation_terms.apply(renorm[i, 0], renorm[i, 1],
+                                                               renorm[i, 2], gx, gy)
                         ljx, ljy = renormalisation_terms.apply(renorm[j, 0], renorm[j, 1],
                                                                renorm[j, 2], gx, gy)
                         wi = renormalised_coefficient(rhoi, mj / rhoj)
@@ -357,8 +321,8 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                     if diffusion != 0 and fluid_i and fluid_j:
                         psi = rounded(density_diffusion.flux(rhoi, rhoj, f))
                         if diffusion == density_diffusion.ANTUONO:
-                            psi += density_diffusion.correction(gri_x, gri_y, renorm[j, 3],
-                                                                renorm[j, 4], gx, gy)
+                            psi += density_diffusion.correction(renorm[i, 3], renorm[i, 4],
+                                                                renorm[j, 3], renorm[j, 4], gx, gy)
                         xd = diff_coeff * hij * psi
                         dr += xd * (mj / rhoj)
                         out_drho[j] -= xd * (mi / rhoi)
@@ -374,27 +338,16 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                     ey = rounded(-bracket * gy)
                 if with_shift and not (repulsive and not (fluid_i and fluid_j)):
                     if shift_form == 0:
-                        sf, sc = shifting.weights(kernel, vol0, qij, sh2)
+                        shifting.accumulate(shift_grad, i, j, vol0, kernel, qij, sh2, gx, gy, mi / rhoi,
+                                            mj / rhoj, q[j, 4] - wxi, q[j, 5] - wyi)
                     else:
-                        # opaque per pair, so that arcp cannot turn W/W(dx) into a product with a
-                        # hoisted reciprocal (another rounding)
-                        wq_dx = rounded(wq_dx_const if const_h else w_q(kernel, dx0 * inv_h))
-                        sf, sc = shifting.weights_delta_plus(vol0, w_q(kernel, qij), wq_dx, sh2)
-                    du = q[j, 4] - wxi
-                    dv = q[j, 5] - wyi
-                    vol_j = mj / rhoj
-                    g0 += sf * gx
-                    g1 += sf * gy
-                    g2 += sc
-                    g3 += vol_j * du * gx
-                    g4 += vol_j * du * gy
-                    g5 += vol_j * dv * gx
-                    g6 += vol_j * dv * gy
-                    shifting.add_to_j(shift_grad, j, sf, sc, gx, gy, mi / rhoi, du, dv)
+                        shifting.accumulate_delta_plus(shift_grad, i, j, vol0, w_q(kernel, qij),
+                                                       rounded(w_q(kernel, dx0 * inv_h)), sh2, gx, gy,
+                                                       mi / rhoi, mj / rhoj, q[j, 4] - wxi,
+                                                       q[j, 5] - wyi)
                     if shift_density and fluid_i and fluid_j:
-                        g8 += vol_j * (rhoj - rhoi) * gx
-                        g9 += vol_j * (rhoj - rhoi) * gy
-                        shifting.add_density_to_j(shift_grad, j, gx, gy, mi / rhoi, rhoj - rhoi)
+                        shifting.accumulate_density(shift_grad, i, j, gx, gy, mi / rhoi, mj / rhoj,
+                                                    rhoj - rhoi)
                 if laminar:
                     kv = morris_factor(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
                     ex += kv * (wxi - q[j, 4])
@@ -408,11 +361,6 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
             out_acc[i, 0] += ax
             out_acc[i, 1] += ay
             out_drho[i] += dr
-            if with_shift:
-                shift_grad[i, 0], shift_grad[i, 1], shift_grad[i, 2] = g0, g1, g2
-                shift_grad[i, 3], shift_grad[i, 4], shift_grad[i, 5], shift_grad[i, 6] = g3, g4, g5, g6
-                if shift_density:
-                    shift_grad[i, 8], shift_grad[i, 9] = g8, g9
         max_acc2 = 0.0
         for i in range(n_own):
             if kind[i] != 0:

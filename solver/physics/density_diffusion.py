@@ -61,11 +61,12 @@ def correction(ga_x, ga_y, gb_x, gb_y, gx, gy):
 
 
 @njit(cache=True, inline="always")
-def add_gradient_to_j(sums, c, j, gx, gy, vol_i, d):
-    """Row j's part of pair (i, j) of b = sum_b (rho_b - rho_a) grad_a W_ab V_b (the plain
-    difference gradient; <grad rho>^L = L b), in columns c, c + 1, with d = rho_j - rho_i: for row j
-    both factors change sign. Row i adds vol_j d grad_i W_ij (kept in registers by the pair loop,
-    rates.renormalisation)."""
+def accumulate_gradient(sums, c, i, j, gx, gy, vol_i, vol_j, rho_i, rho_j):
+    """Add pair (i, j) to both rows' b = sum_b (rho_b - rho_a) grad_a W_ab V_b (the plain
+    difference gradient; <grad rho>^L = L b), in columns c, c + 1. For row j both factors change
+    sign."""
+    d = rho_j - rho_i
+    sums[i, c] += vol_j * d * gx
+    sums[i, c + 1] += vol_j * d * gy
     sums[j, c] += vol_i * d * gx
     sums[j, c + 1] += vol_i * d * gy
-

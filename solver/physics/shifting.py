@@ -53,7 +53,7 @@ arrangement like summation density does: in the Taylor-Green vortex it removed t
 equation's mean-density drift but raised the pressure noise to 1-2 Pa (taylor_green.py).
 
 The sums are accumulated in the pair loop of the step's second (midpoint) evaluation (rates.forces
-takes ``weights`` or ``weights_delta_plus`` and adds with ``add_to_j``, ``add_density_to_j``), so shifting costs no pass
+calls ``accumulate``, ``accumulate_delta_plus``, ``accumulate_density``), so shifting costs no pass
 of its own (but for ``ale``); ``displacements`` and ``displacements_delta_plus`` turn them into the
 shift applied after the corrector (Model.apply_shift).
 """
@@ -68,14 +68,19 @@ TENSILE_N = 4
 
 
 @njit(cache=True, inline="always")
-def add_to_j(grad, j, f, c, gx, gy, vol_i, du, dv):
-    """Row j's shifting sums of pair (i, j): grad C weighted by ``f`` (grad_j W_ji = -grad_i W_ij),
-    C by ``c``, and the velocity gradients grad phi_j = sum_b V_b (phi_b - phi_j) grad_j W_jb, whose
-    two sign changes cancel. Row i's part, the same products with vol_j and + f, the pair loop
-    keeps in registers for the whole row (rates.pair_pass: the same sums in the same order)."""
+def _add_pair(grad, i, j, f, c, gx, gy, vol_i, vol_j, du, dv):
+    """Both rows' shifting sums of pair (i, j): grad C weighted by ``f``, C by ``c``, and the
+    velocity gradients grad phi_a = sum_b V_b (phi_b - phi_a) grad_a W_ab for a = i and a = j."""
+    grad[i, 0] += f * gx
+    grad[i, 1] += f * gy
     grad[j, 0] -= f * gx
     grad[j, 1] -= f * gy
+    grad[i, 2] += c
     grad[j, 2] += c
+    grad[i, 3] += vol_j * du * gx
+    grad[i, 4] += vol_j * du * gy
+    grad[i, 5] += vol_j * dv * gx
+    grad[i, 6] += vol_j * dv * gy
     grad[j, 3] += vol_i * du * gx
     grad[j, 4] += vol_i * du * gy
     grad[j, 5] += vol_i * dv * gx
@@ -83,10 +88,9 @@ def add_to_j(grad, j, f, c, gx, gy, vol_i, du, dv):
 
 
 @njit(cache=True, inline="always")
-def weights(kernel, vol0, q, sh2):
-    """The Skillen form's (f, c) of a pair: grad C with V0, C = sum_b V0 W_ab; (gx, gy) =
-    grad_i W_ij, (du, dv) = w_j - w_i for ``add_to_j``."""
-    return vol0, vol0 * sh2 * w_q(kernel, q)
+def accumulate(grad, i, j, vol0, kernel, q, sh2, gx, gy, vol_i, vol_j, du, dv):
+    """Add pair (i, j) to both rows' sums; (gx, gy) = grad_i W_ij, (du, dv) = w_j - w_i."""
+    _add_pair(grad, i, j, vol0, vol0 * sh2 * w_q(kernel, q), gx, gy, vol_i, vol_j, du, dv)
 
 
 @njit(cache=True, error_model="numpy")
@@ -114,18 +118,20 @@ def displacements(grad, v, h, kind, n_own, coeff, dt, max_shift, out_dr, out_dv)
 
 
 @njit(cache=True, inline="always")
-def weights_delta_plus(vol0, wq, wq_dx, sh2):
-    """As ``weights``, with grad C weighted by 1 + R (W_ij / W(dx))^n; ``wq``, ``wq_dx``: W in
+def accumulate_delta_plus(grad, i, j, vol0, wq, wq_dx, sh2, gx, gy, vol_i, vol_j, du, dv):
+    """As ``accumulate``, with grad C weighted by 1 + R (W_ij / W(dx))^n; ``wq``, ``wq_dx``: W in
     units of s/h^d at q and at q = dx/h."""
     t = wq / wq_dx
     t2 = t * t
-    return vol0 * (1.0 + TENSILE_R * t2 * t2), vol0 * sh2 * wq
+    _add_pair(grad, i, j, vol0 * (1.0 + TENSILE_R * t2 * t2), vol0 * sh2 * wq, gx, gy, vol_i, vol_j,
+              du, dv)
 
 
 @njit(cache=True, inline="always")
-def add_density_to_j(grad, j, gx, gy, vol_i, drho):
-    """Row j's grad rho_j = sum_b V_b (rho_b - rho_j) grad_j W_jb of pair (i, j); drho = rho_j -
-    rho_i (both signs change). Row i's part (vol_j drho grad_i W_ij) stays in registers."""
+def accumulate_density(grad, i, j, gx, gy, vol_i, vol_j, drho):
+    """grad rho_a = sum_b V_b (rho_b - rho_a) grad_a W_ab for a = i and a = j; drho = rho_j - rho_i."""
+    grad[i, 8] += vol_j * drho * gx
+    grad[i, 9] += vol_j * drho * gy
     grad[j, 8] += vol_i * drho * gx
     grad[j, 9] += vol_i * drho * gy
 
