@@ -32,7 +32,16 @@ from solver.parallel.partition import max_ranks
 
 DELTA = 0.01           # target relative density variation
 RHO_BAND = (0.8, 1.2)  # a run outside this density band (in rho0) is unstable
-SKIN = 0.2             # neighbour-list skin, in units of h0
+# Neighbour-list skin, in units of h0. The lists are rebuilt when a particle has moved skin/2 =
+# 0.1 h0 (0.13 dx at h = 1.3 dx). Measured on the Re = 100 cavity at 50 x 50 with the default
+# numerics (delta+ shifting every 2 steps, 1,838 steps to t = l/U, one process): one rebuild every
+# 5.9 steps; the largest displacement of one shift was 0.026 dx (median over the shifts 0.013 dx),
+# a quarter of MAX_SHIFT = 0.1 dx, which no shift reached: what uses up the skin is the flow next
+# to the lid (U dt = 0.027 dx a step), not the shifts. The lists and the rebuild were 7 % of the
+# loop; a larger skin lengthens every pair pass more than it saves (600 steps: 0.2 / 0.5 / 0.8 h0
+# gave 91 / 39 / 24 rebuilds, 30,185 / 45,301 / 54,311 half-list pairs, 1.33 / 1.51 / 1.72 s of
+# CPU), so the skin stays 0.2 h0.
+SKIN = 0.2
 DIM = 2
 
 
