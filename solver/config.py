@@ -40,7 +40,8 @@ RHO_BAND = (0.8, 1.2)  # a run outside this density band (in rho0) is unstable
 # to the lid (U dt = 0.027 dx a step), not the shifts. The lists and the rebuild were 7 % of the
 # loop; a larger skin lengthens every pair pass more than it saves (600 steps: 0.2 / 0.5 / 0.8 h0
 # gave 91 / 39 / 24 rebuilds, 30,185 / 45,301 / 54,311 half-list pairs, 1.33 / 1.51 / 1.72 s of
-# CPU), so the skin stays 0.2 h0.
+# CPU; the 1,838 steps at 0.2 / 0.4 h0: 310 / 164 rebuilds, 31,067 / 39,796 pairs, 5.03 / 5.31 s
+# of CPU), so the skin stays 0.2 h0.
 SKIN = 0.2
 DIM = 2
 
