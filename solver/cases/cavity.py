@@ -61,7 +61,8 @@ import re
 
 import numpy as np
 
-from solver.cases import cavity_steadiness, reference
+from solver.cases import cavity_steadiness
+from solver.cases.cavity_ghia import add_ghia, ghia_errors, ghia_line_points, ghia_tables
 from solver.domain import Domain
 from solver.fields import grid_points_per_length, interpolate_fluid
 from solver.params import Param
@@ -80,8 +81,6 @@ VORTEX_CENTRE_RE1 = {
     "Marques & Doricio (2006)": (0.4906, 0.7624),
     "paper SPH 40x40": (0.491, 0.765),
 }
-VORTEX_CENTRE_GHIA = {100: (0.6172, 0.7344), 400: (0.5547, 0.6055), 1000: (0.5313, 0.5625)}
-GHIA_FILES = {"u": "ghia1982_u_vertical_centerline.csv", "v": "ghia1982_v_horizontal_centerline.csv"}
 VORTEX_GRID = 101          # points across the cavity for the stream function
 RE_MATCH_TOLERANCE = 0.02  # relative distance of Re to a tabulated Re that counts as "the same"
 FIGURE_WINDOW = 0.5        # viscous times l^2/nu over which the summary averages the vortex centre
@@ -180,16 +179,7 @@ def layout(params, geom):
     return Particles.lattice(x, kind, wall_v, geom.rho0, geom.mass, geom.h0)
 
 
-# --- reference data ---------------------------------------------------------------------------------
-def ghia_tables():
-    """Ghia et al. (1982) centre-line tables: {'u': (y, {Re: u}), 'v': (x, {Re: v})}."""
-    out = {}
-    for key, name in GHIA_FILES.items():
-        header, data = reference.table(name)
-        out[key] = (data[:, 0], {int(h[2:]): data[:, i + 1] for i, h in enumerate(header[1:])})
-    return out
-
-
+# --- reference data (Ghia et al.'s tables: cavity_ghia.py) ------------------------------------------
 def matching_ghia_re(params):
     """The Ghia et al. (1982) Re that the run's Re matches (within 2 %), or None."""
     re_run = reynolds(params)
@@ -331,36 +321,12 @@ def mean_vortex_centre(snaps, run):
 
 
 # --- the case's diagnostics -------------------------------------------------------------------------
-def ghia_points(re_ghia):
-    """Ghia et al.'s interior centre-line points at Re = ``re_ghia``: (y, u) on x = l/2 and (x, v)
-    on y = l/2, the wall points (0 and 1, boundary values, not results) left out."""
-    tables = ghia_tables()
-    (yg, us), (xg, vs) = tables["u"], tables["v"]
-    iy = (yg > 0.0) & (yg < 1.0)
-    ix = (xg > 0.0) & (xg < 1.0)
-    return yg[iy], us[re_ghia][iy], xg[ix], vs[re_ghia][ix]
-
-
-def ghia_line_points(run, re_ghia):
-    """Ghia's interior points on x = l/2 and on y = l/2 (m)."""
-    length = run.params["length"]
-    yg, _, xg, _ = ghia_points(re_ghia)
-    return (np.column_stack([np.full_like(yg, 0.5), yg]) * length,
-            np.column_stack([xg, np.full_like(xg, 0.5)]) * length)
-
-
 def ghia_profiles(snap, run, re_ghia):
     """u/U and v/U of the snapshot at Ghia's interior centre-line points."""
     vertical, horizontal = ghia_line_points(run, re_ghia)
     at = line_velocities(snap, run, {"vertical": vertical, "horizontal": horizontal})
     lid = run.params["lid_velocity"]
     return at["vertical"][0] / lid, at["horizontal"][1] / lid
-
-
-def ghia_errors(u, v, re_ghia):
-    """(max |u - u_Ghia|, max |v - v_Ghia|) over Ghia's interior points, in units of U."""
-    _, ug, _, vg = ghia_points(re_ghia)
-    return float(np.max(np.abs(u - ug))), float(np.max(np.abs(v - vg)))
 
 
 def profiles(snap, run):
@@ -410,26 +376,11 @@ def profiles_dataset(times, frames, run):
         ds.attrs["re1_vortex_centre_" + _slug(name)] = np.asarray(centre, dtype=np.float64)
     ghia = matching_ghia_re(params)
     if ghia is not None:
-        _add_ghia(ds, ghia)
+        add_ghia(ds, ghia)
         for key in ("u", "v"):
             ds[f"ghia_{key}_error"] = ("time", stack(f"ghia_{key}_error"), {
                 "units": "1", "long_name": f"max |{key} - {key}_Ghia| / U over Ghia's interior points"})
     return ds
-
-
-def _add_ghia(ds, re_ghia):
-    """Ghia et al.'s centre-line profiles (and vortex centre, where tabulated) at Re = ``re_ghia``."""
-    tables = ghia_tables()
-    yg, ug = tables["u"][0], tables["u"][1][re_ghia]
-    xg, vg = tables["v"][0], tables["v"][1][re_ghia]
-    iy, ix = np.argsort(yg), np.argsort(xg)
-    ds.coords["ghia_y"] = ("ghia_y", yg[iy], {"units": "1", "long_name": "y / l (Ghia et al.)"})
-    ds.coords["ghia_x"] = ("ghia_x", xg[ix], {"units": "1", "long_name": "x / l (Ghia et al.)"})
-    ds["ghia_u"] = ("ghia_y", ug[iy], {"units": "1", "long_name": f"Ghia et al. (1982) u / U, Re={re_ghia}"})
-    ds["ghia_v"] = ("ghia_x", vg[ix], {"units": "1", "long_name": f"Ghia et al. (1982) v / U, Re={re_ghia}"})
-    ds.attrs["ghia_re"] = int(re_ghia)
-    if re_ghia in VORTEX_CENTRE_GHIA:
-        ds.attrs["ghia_vortex_centre"] = np.asarray(VORTEX_CENTRE_GHIA[re_ghia], dtype=np.float64)
 
 
 def vortex_window(params):
@@ -490,11 +441,4 @@ def plots(fields, profiles, run):
             "cavity_velocity.png": cavity_plots.velocity(fields, profiles, run.params)}
 
 
-def __getattr__(name):
-    """``VALIDATION``: the case's checks (`wcsph validate`), kept beside it in cavity_checks.py
-    and imported only when asked for (that module reads this one's references)."""
-    if name == "VALIDATION":
-        from solver.cases.cavity_checks import VALIDATION
-
-        return VALIDATION
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+from solver.cases.cavity_checks import VALIDATION  # noqa: E402,F401  (the checks, kept beside the case)

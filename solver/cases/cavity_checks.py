@@ -1,7 +1,7 @@
 """The lid-driven cavity's validation checks (`wcsph validate`, solver/validation/checks.py): the
 paper's Re = 1 vortex centre (every snapshot after one viscous time), and Ghia, Ghia & Shin (1982)'s
 centre lines at Re = 100, 400 and 1000 (issue 9's targets), each with the density band."""
-from solver.cases.cavity import VORTEX_CENTRE_GHIA
+from solver.cases.cavity_ghia import VORTEX_CENTRE_GHIA
 from solver.validation.checks import Target, declare
 
 GHIA = "Ghia, Ghia & Shin (1982)"

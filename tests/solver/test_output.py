@@ -13,7 +13,7 @@ import xarray as xr
 import solver.particle_files as particle_files
 from solver.cases import poiseuille
 from solver.kernels import KERNEL_IDS
-from solver.cases import cavity
+from solver.cases import cavity, cavity_ghia
 from solver.config import resolve
 from solver.output import Outputs
 
@@ -248,7 +248,7 @@ def test_ghia_errors_when_re_matches(cavity_run):
     field's scale, as for fields.nc)."""
     _, params, snaps, _, _ = cavity_run
     run = resolve("cavity", {"nu": params["lid_velocity"] * params["length"] / 100.0})
-    yg, ug, xg, vg = cavity.ghia_points(100)
+    yg, ug, xg, vg = cavity_ghia.ghia_points(100)
     assert len(yg) == 15 and len(xg) == 15  # the 17 rows of Table I/II without the two walls
     length, lid = params["length"], params["lid_velocity"]
     exact_u = cavity_velocity(np.column_stack([np.full_like(yg, 0.5), yg]) * length, length, lid)[:, 0] / lid
@@ -288,5 +288,5 @@ def test_cavity_profiles_read_the_pieces_twice_and_equal_each_diagnostic_read_al
         np.testing.assert_array_equal(frame[key], lines[key])
     assert (frame["vortex_x"], frame["vortex_y"]) == cavity.snapshot_vortex_centre(snaps[-1], run)
     u, v = cavity.ghia_profiles(snaps[-1], run, 100)
-    _, ug, _, vg = cavity.ghia_points(100)
+    _, ug, _, vg = cavity_ghia.ghia_points(100)
     assert frame["ghia_u_error"] == np.abs(u - ug).max() and frame["ghia_v_error"] == np.abs(v - vg).max()
