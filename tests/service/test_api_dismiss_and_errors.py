@@ -70,8 +70,8 @@ def test_every_error_is_a_problem_of_one_shape(client, method, path, body, statu
 
 def test_a_refused_parameter_is_named_in_the_problem(client):
     problem = client.post("/jobs", json={**QUICK, "parameters": {"t_end": -1.0}}).json()
-    assert problem["parameter"] == {"key": "t_end", "value": -1.0, "allowed": "float in (0, inf)",
-                                    "problem": "out of range:"}
+    assert problem["parameter"] == {"key": "t_end", "value": -1.0,
+                                    "allowed": "float in (0, inf) or 'auto'", "problem": "out of range:"}
 
 
 def test_the_openapi_document_describes_requests_errors_and_no_bearer_scheme_without_a_token(client):

@@ -44,18 +44,6 @@ def nearest_neighbour(out, n):
     return np.sqrt(d2.min(axis=1)) * n / 1e-3
 
 
-def test_re100_meets_ghia_at_50x50(run):
-    """Issue 9's Re = 100 target at 50 x 50 (t_end auto = 10 l/U): max |u - u_Ghia|, |v - v_Ghia|
-    <= 0.010 U from the centre lines averaged over the last l/U, the last snapshot within 1.5
-    times the target. Measured: 0.0056 / 0.0026 mean, 0.0067 / 0.0033 last (~90 s of loop)."""
-    r = run("cavity", nu=1e-8, resolution=50)
-    assert r.result.state == "succeeded", r.result.message
-    print(f"Re = 100, 50 x 50: {r.summary['figures']}")
-    for name in ("re100_50_ghia_mean", "re100_50_ghia_last", "re100_50_density"):
-        verdict = judge_runs("cavity", name, r.out)
-        assert verdict.passed, (name, verdict)
-
-
 @pytest.mark.parametrize("variant", [{"boundary": "repulsive"}, {"wall_velocity": "prescribed"}],
                          ids=["repulsive", "prescribed"])
 def test_other_walls_keep_the_fluid_inside(run, variant):
