@@ -3,6 +3,8 @@ step, the time and the particle, instead of writing garbage."""
 import numpy as np
 from numba import njit
 
+from solver.neighbours import max_displacement
+
 OK, NOT_FINITE, ESCAPED, DENSITY = 0, 1, 2, 3
 REASONS = {NOT_FINITE: "non-finite position, velocity or density",
            ESCAPED: "fluid particle left the fluid region (through a wall)",
@@ -46,13 +48,7 @@ def first_bad_and_displacement(x, v, rho, kind, n, lower, upper, check_axis, rho
     code, row = first_bad(x, v, rho, kind, n, lower, upper, check_axis, rho_low, rho_high)
     if code != OK:
         return code, row, 0.0
-    d2 = 0.0
-    for i in range(n):
-        dx = x[i, 0] - x_built[i, 0]
-        dy = x[i, 1] - x_built[i, 1]
-        if dx * dx + dy * dy > d2:
-            d2 = dx * dx + dy * dy
-    return code, row, d2 ** 0.5
+    return code, row, max_displacement(x, x_built, n)
 
 
 class StateCheck:
