@@ -31,11 +31,11 @@ def w(kernel, r, h, s, dim):
     hd = h * h if dim == 2 else h * h * h
     if q >= 2.0:
         return 0.0
-    if kernel == CUBIC_SPLINE:
-        if q < 1.0:
-            return s / hd * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+    if kernel == CUBIC_SPLINE:  # both pieces, then a select (see dwdr_over_r)
         t = 2.0 - q
-        return s / hd * 0.25 * t * t * t
+        inner = s / hd * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+        outer = s / hd * 0.25 * t * t * t
+        return inner if q < 1.0 else outer
     t = 1.0 - 0.5 * q
     t2 = t * t
     return s / hd * t2 * t2 * (2.0 * q + 1.0)
@@ -59,15 +59,17 @@ def dwdr(kernel, r, h, s, dim):
 
 @njit(cache=True, inline="always")
 def dwdr_over_r(kernel, q):
-    """(1/r) dW/dr in units of s/h^(d+2), as a function of q = r/h < 2 (no division for q < 1).
+    """(1/r) dW/dr in units of s/h^(d+2), as a function of q = r/h < 2.
 
     Multiplying by s/h^(d+2) gives (1/r) dW/dr, so grad_a W_ab = r_ab * that.
     """
     if kernel == CUBIC_SPLINE:
-        if q < 1.0:
-            return -3.0 + 2.25 * q
+        # Branch-free: in a pair loop q < 1 is a coin toss, and a mispredicted branch cost more
+        # than the division. Dividing the inner piece by 1.0 leaves its bits as they were.
+        inner = q < 1.0
         t = 2.0 - q
-        return -0.75 * t * t / q
+        num = -3.0 + 2.25 * q if inner else -0.75 * t * t
+        return num / (1.0 if inner else q)
     t = 1.0 - 0.5 * q
     return -5.0 * t * t * t
 
@@ -77,11 +79,11 @@ def w_q(kernel, q):
     """W in units of s/h^d as a function of q = r/h (no division), zero for q >= 2."""
     if q >= 2.0:
         return 0.0
-    if kernel == CUBIC_SPLINE:
-        if q < 1.0:
-            return 1.0 - 1.5 * q * q + 0.75 * q * q * q
+    if kernel == CUBIC_SPLINE:  # both pieces, then a select (see dwdr_over_r)
         t = 2.0 - q
-        return 0.25 * t * t * t
+        inner = 1.0 - 1.5 * q * q + 0.75 * q * q * q
+        outer = 0.25 * t * t * t
+        return inner if q < 1.0 else outer
     t = 1.0 - 0.5 * q
     t2 = t * t
     return t2 * t2 * (2.0 * q + 1.0)
