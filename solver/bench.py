@@ -26,7 +26,9 @@ import tracemalloc
 from solver.cases.registry import BENCH as BENCH_CASE  # noqa: E402  (the one case the bench times)
 
 
-def measure(resolution, steps, bench_kernel=True, **overrides):
+def measure(resolution, steps, bench_kernel=True, trace_memory=True, **overrides):
+    """One run of the bench case; with ``trace_memory`` its peak memory is traced (tracemalloc,
+    which slows every Python allocation: the fixed-cost fit runs without it)."""
     from solver.config import resolve
     from solver.integrator import INTEGRATORS
     from solver.setup import build
@@ -34,18 +36,43 @@ def measure(resolution, steps, bench_kernel=True, **overrides):
 
     kernel = {"kernel": "wendland_c2", "h_over_dx": 1.414} if bench_kernel else {}
     run = resolve(BENCH_CASE, {"resolution": resolution, **kernel, "max_steps": steps, **overrides})
-    tracemalloc.start()
+    if trace_memory:
+        tracemalloc.start()
     model = build(run)
     integrator = INTEGRATORS[run.params["integrator"]](model)
     sim = Simulation(model, integrator, run.params["t_end"], run.params["output_interval"], steps)
     sim.run(lambda snap: None)
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
+    peak = None
+    if trace_memory:
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
     n = model.n_own
     return {"particles": n, "steps": sim.step, "jit_seconds": sim.jit_seconds,
             "loop_seconds": sim.wall_seconds, "particle_steps_per_second": n * sim.step / sim.wall_seconds,
-            "peak_bytes_per_particle": peak / n, "integrator": run.params["integrator"],
-            **sim.phases()}
+            "peak_bytes_per_particle": None if peak is None else peak / n,
+            "integrator": run.params["integrator"], **sim.phases()}
+
+
+FIXED_RESOLUTIONS, FIXED_STEPS = (10, 20, 30, 40), 1500
+
+
+def fixed_cost(resolutions=FIXED_RESOLUTIONS, steps=FIXED_STEPS):
+    """The fixed cost of a step: the intercept, at zero particles, of the least-squares line through
+    the time per step against the particle count, for the small run's set-up (SMALL) at a few
+    resolutions, without memory tracing. A step's time here is the loop's less its rebuilds and
+    output (a rebuild has its own figure, output its own schedule). The slope is the cost per
+    particle-step. Returns (intercept s, slope s, [(particles, seconds per step), ...])."""
+    import numpy as np
+
+    points = []
+    for res in resolutions:
+        r = measure(res, steps, bench_kernel=False, trace_memory=False, **SMALL)
+        ph = r["phase_seconds"]
+        step = r["loop_seconds"] - ph["neighbour_lists"] - ph["rebuild"] - ph["output"]
+        points.append((r["particles"], step / r["steps"]))
+    n, t = (np.array(c, dtype=float) for c in zip(*points))
+    slope, intercept = np.polyfit(n, t, 1)
+    return intercept, slope, points
 
 
 # the numerics that become every case's default (issue 9): renormalised continuity, delta+ shift
@@ -68,8 +95,8 @@ def print_phases(r):
             calls = r["phase_calls"][phase]
             print(f"    {phase:<22}{sec:7.3f} s {sec / loop:6.1%}" + (f"  ({calls} calls)" if calls else ""))
     if r["fixed_seconds_per_step"] is not None:
-        print(f"  fixed cost per step       {r['fixed_seconds_per_step'] * 1e3:.3f} ms "
-              "(loop minus pair passes, rebuilds and output)")
+        print(f"  outside the pair passes   {r['fixed_seconds_per_step'] * 1e3:.3f} ms a step "
+              "(loop minus pair passes, rebuilds and output: O(N) sweeps and the fixed cost)")
     if r["force_evaluation_seconds"]:
         print(f"  one force evaluation      {r['force_evaluation_seconds'] * 1e3:.2f} ms")
     if r["rebuild_over_force_evaluation"]:
@@ -107,6 +134,12 @@ def main(steps=100, resolution=200):
           f"{r['particles'] * r['steps'] / r['loop_cpu_seconds'] / 1e6:.3f} M per CPU second)")
     print("  time per phase")
     print_phases(r)
+    intercept, slope, points = fixed_cost()
+    print(f"fixed cost per step         {intercept * 1e3:.3f} ms (the intercept of the time per step, "
+          f"rebuilds and output left out, against particles, for the small run's set-up at resolutions "
+          + ", ".join(str(res) for res in FIXED_RESOLUTIONS) + f"; {FIXED_STEPS} steps each, one process; "
+          f"slope {slope * 1e9:.0f} ns a particle-step)")
+    print("  " + ", ".join(f"{n} particles {t * 1e3:.3f} ms" for n, t in points))
     print(f"  total                     {time.perf_counter() - start:.1f} s")
     return 0
 

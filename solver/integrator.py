@@ -120,8 +120,7 @@ class Midpoint:
 
     def _local_limit(self, limits):
         m = self.model
-        n, p = m.n_own, m.p
-        h_min = float(p.h[:n].min()) if n else np.inf
+        h_min = m.h_min()
         if m.scheme.variable_h:  # otherwise h = h0 on every rank; the other limits reduce exactly
             t = clock()
             h_min = m.halo.min(h_min)

@@ -44,7 +44,7 @@ class Model:
         own = self.p if single else self.owned()
         self.p = None  # let the old rows go before the new ones are built (peak memory)
         self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
-        self.renorm_sums = self.renorm = self.pair_q = self._arrays = None
+        self.renorm_sums = self.renorm = self.pair_q = self._arrays = self.passes = None
         for d in range(self.domain.dim):  # wrap into the period [lower, upper) of a periodic axis
             L = self.domain.period(d)
             if L is not None:
@@ -83,7 +83,17 @@ class Model:
         self.renorm = np.zeros((rows, rates.RENORM))  # L and <grad rho>^L of every row
         self.fluid = self.p.kind[:self.n_own] == FLUID
         self._arrays = None  # arrays() again, now with the pre-pass's columns (renorm)
+        self.passes = None   # the scheme's pair passes, bound to these rows at the next evaluation
+        self._h_min = None
         self.timer.add("rebuild", (t_lists - t) + (clock() - t_rest))
+
+    def h_min(self):
+        """The least h of the owned rows (inf without any); h changes only at rebuilds unless it is
+        variable, so it is found once per rebuild otherwise."""
+        if self._h_min is None or self.scheme.variable_h:
+            n = self.n_own
+            self._h_min = float(self.p.h[:n].min()) if n else np.inf
+        return self._h_min
 
     def max_displacement(self):
         return max_displacement(self.p.x, self.x_built, self.n_own)
@@ -127,10 +137,15 @@ class Model:
         velocity corrected to first order and, with ``shift_density``, the density too."""
         sch, n, p = self.scheme, self.n_own, self.p
         t = clock()
+        gradient = sch.shift_density == SHIFT_DENSITY_GRADIENT
+        if sch.shifting_form == DELTA_PLUS and sch.shift_density != SHIFT_DENSITY_ALE:
+            shifting.shift_delta_plus(self.shift_grad, p.h, p.kind, n, sch.shifting, sch.shift_speed,
+                                      dt, MAX_SHIFT * sch.dx, gradient, p.x, p.v, p.rho)
+            self.timer.lap("shifting", t)
+            return
         dr = np.zeros((len(p), p.dim))
         dv = np.empty((n, p.dim))
         drho = np.zeros(len(p))
-        gradient = sch.shift_density == SHIFT_DENSITY_GRADIENT
         if sch.shifting_form == DELTA_PLUS:
             shifting.displacements_delta_plus(self.shift_grad, p.h, p.kind, n, sch.shifting,
                                               sch.shift_speed, dt, MAX_SHIFT * sch.dx, gradient,

@@ -66,8 +66,16 @@ def renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, s
     global order of the half lists (so it is bitwise the same on any number of ranks). Wall rows
     get L = identity and a zero gradient. ``out``: RENORM columns per row; ``sums``: as many.
     Compiled once per (kernel, repulsive, with_gradient, constant h) (``renormalisation_pass``)."""
+    bind_renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
+                         repulsive, with_gradient, sums, out)()
+
+
+def bind_renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
+                         repulsive, with_gradient, sums, out):
+    """``renormalisation`` bound to its rows and options: returns ``call()`` (as ``bind_forces``)."""
     fn = renormalisation_pass(kernel, bool(repulsive), bool(with_gradient), bool(constant(h)))
-    fn(x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out)
+    args = (x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out)
+    return lambda: fn(*args)
 
 
 @lru_cache(maxsize=None)
@@ -182,14 +190,35 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     (``pair_pass``), so each combination runs branch-free; ``dim`` is not used (2D only).
     Returns (max |mu_ab| over fluid pairs, max |a| over owned fluid particles) for the step limits.
     """
+    return bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, kernel, s, dim,
+                       support, nu, rho0, c0, alpha, laminar, artificial, repulsive, rep_d, rep_r0,
+                       fx, fy, out_acc, out_drho, vol0, shift_grad, diffusion, diff_coeff, renorm,
+                       shift_form, dx0, with_shift and shift_density, renormalised, q)(with_shift)
+
+
+def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
+                kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
+                repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad,
+                diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None):
+    """``forces`` bound to its rows and options: returns ``call(with_shift)``, which runs the pass
+    (with the shifting sums, and ``shift_density``'s, when ``with_shift``). The arrays are read
+    when called, so a binding holds while the rows' arrays are only updated in place (between
+    rebuilds) and h stays what it was (its constant-h test is made here)."""
     if q is None or q.shape[0] < x.shape[0]:
         q = np.empty((x.shape[0], PACKED))
-    fn = pair_pass(kernel, bool(constant(h)), bool(laminar), bool(artificial), bool(repulsive),
-                   int(diffusion), bool(renormalised), bool(with_shift), int(shift_form),
-                   bool(shift_density))
-    return fn(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
-              c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
-              renorm, dx0, q)
+    const_h = bool(constant(h))
+    options = (kernel, const_h, bool(laminar), bool(artificial), bool(repulsive), int(diffusion),
+               bool(renormalised))
+    plain = pair_pass(*options, False, int(shift_form), False)
+    shifted = pair_pass(*options, True, int(shift_form), bool(shift_density))
+    args = (x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
+            c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
+            renorm, dx0, q)
+
+    def call(with_shift=False):
+        return (shifted if with_shift else plain)(*args)
+
+    return call
 
 
 @njit(cache=True)

@@ -40,6 +40,14 @@ SHIFT_DENSITY = {"none": SHIFT_DENSITY_NONE, "gradient": SHIFT_DENSITY_GRADIENT,
 
 
 @dataclass
+class BoundPasses:
+    """A model's pair passes bound to its rows (Scheme.bind): ``renormalisation()`` (None when the
+    scheme has no pre-pass) and ``forces(with_shift)``."""
+    renormalisation: object
+    forces: object
+
+
+@dataclass
 class Scheme:
     kernel: int
     norm: float
@@ -123,6 +131,9 @@ class Scheme:
             p.h[:] = self.h0 * (self.rho0 / p.rho) ** (1.0 / self.dim)
         eos.pressure(p.rho, self.rho0, self.c0, p.p)
         t = timer.lap("pressure", t)
+        passes = model.passes
+        if passes is None or self.variable_h:  # variable h: the constant-h test with this h
+            passes = model.passes = self.bind(model)
         pending = self._wall_state(model)  # times itself; the halo columns it changed
         t = clock()
         if self.needs_renormalisation:
@@ -130,10 +141,7 @@ class Scheme:
                 halo.refresh(a, n, pending)
                 pending = ()
                 t = timer.lap("halo", t)
-            rates.renormalisation(p.x, p.rho, p.m, p.h, p.kind, model.order, model.hstart,
-                                  model.hnbr, n, self.kernel, self.norm, self.support,
-                                  self.repulsive, self.diffusion == density_diffusion.ANTUONO,
-                                  model.renorm_sums, model.renorm)
+            passes.renormalisation()
             t = timer.lap("renormalisation", t)
             # one exchange for L and the wall velocity: the pre-pass does not read the latter
             halo.refresh(a, n, (*pending, "renorm"))
@@ -141,22 +149,35 @@ class Scheme:
         elif pending:
             halo.refresh(a, n, pending)
             t = timer.lap("halo", t)
-        out = rates.forces(
+        out = passes.forces(shift_sums)
+        t = timer.lap("forces", t)
+        if self.transport is not None:  # transport velocity: its own pair pass (transport_pass.py)
+            out = self.transport.evaluate(self, model, out)
+            timer.lap("transport", t)
+        return out
+
+    def bind(self, model):
+        """The pair passes bound to the model's rows and this scheme's options (rates.bind_forces):
+        made once per rebuild, which is when the rows' arrays change (between rebuilds they are
+        updated in place), instead of forty arguments and two cache lookups per evaluation."""
+        p, n = model.p, model.n_own
+        renormalisation = None
+        if self.needs_renormalisation:
+            renormalisation = rates.bind_renormalisation(
+                p.x, p.rho, p.m, p.h, p.kind, model.order, model.hstart, model.hnbr, n, self.kernel,
+                self.norm, self.support, self.repulsive, self.diffusion == density_diffusion.ANTUONO,
+                model.renorm_sums, model.renorm)
+        forces = rates.bind_forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.order, model.hstart,
             model.hnbr, n,
             self.kernel, self.norm, self.dim, self.support, self.nu * self.viscous_norm, self.rho0,
             self.c0, self.alpha,
             self.laminar, self.artificial, self.repulsive, self.repulsive_d, self.repulsive_r0,
             self.body_force[0], self.body_force[1], model.acc, model.drho,
-            shift_sums, self.dx ** self.dim, model.shift_grad,
+            self.dx ** self.dim, model.shift_grad,
             self.diffusion, self.delta * self.c0, model.renorm, self.shifting_form, self.dx,
-            shift_sums and self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised,
-            model.pair_q)
-        t = timer.lap("forces", t)
-        if self.transport is not None:  # transport velocity: its own pair pass (transport_pass.py)
-            out = self.transport.evaluate(self, model, out)
-            timer.lap("transport", t)
-        return out
+            self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised, model.pair_q)
+        return BoundPasses(renormalisation, forces)
 
     def _wall_state(self, model):
         """Viscous-term velocity of every row (and the extrapolated wall pressure, if chosen);

@@ -89,9 +89,9 @@ class Simulation:
         cpu = clock.process_time()
         try:
             while self._goes_on():
-                self.dt = self.integrator.step(self._target() - self.time)
+                target = self._target()  # no schedule moves during the step
+                self.dt = self.integrator.step(target - self.time)
                 self.step += 1
-                target = self._target()
                 self.time = target if abs(self.time + self.dt - target) <= self.eps else self.time + self.dt
                 self._after_step()
         finally:

@@ -136,6 +136,22 @@ def accumulate_density(grad, i, j, gx, gy, vol_i, vol_j, drho):
     grad[j, 9] += vol_i * drho * gy
 
 
+@njit(cache=True, inline="always")
+def delta_plus_row(grad, h, kind, i, amp, max_shift):
+    """(shifts, sx, sy) of row i: the delta+ shift -amp h sum_b [...] V0 grad_a W_ab, amp = 4 C U dt,
+    at most ``max_shift`` long; (False, 0, 0) for a row that is not shifted (a wall, next to a
+    repulsive wall, or without a full kernel support)."""
+    if kind[i] != 0 or grad[i, 7] > 0.0 or grad[i, 2] < FULL_SUPPORT:
+        return False, 0.0, 0.0
+    sx = -amp * h[i] * grad[i, 0]
+    sy = -amp * h[i] * grad[i, 1]
+    mag = (sx * sx + sy * sy) ** 0.5
+    if mag > max_shift:
+        sx *= max_shift / mag
+        sy *= max_shift / mag
+    return True, sx, sy
+
+
 @njit(cache=True, error_model="numpy")
 def displacements_delta_plus(grad, h, kind, n_own, coeff, speed, dt, max_shift, with_density,
                              out_dr, out_dv, out_drho):
@@ -148,20 +164,39 @@ def displacements_delta_plus(grad, h, kind, n_own, coeff, speed, dt, max_shift, 
         out_dv[i, 0] = 0.0
         out_dv[i, 1] = 0.0
         out_drho[i] = 0.0
-        if kind[i] != 0 or grad[i, 7] > 0.0 or grad[i, 2] < FULL_SUPPORT:
+        shifts, sx, sy = delta_plus_row(grad, h, kind, i, amp, max_shift)
+        if not shifts:
             continue
-        sx = -amp * h[i] * grad[i, 0]
-        sy = -amp * h[i] * grad[i, 1]
-        mag = (sx * sx + sy * sy) ** 0.5
-        if mag > max_shift:
-            sx *= max_shift / mag
-            sy *= max_shift / mag
         out_dr[i, 0] = sx
         out_dr[i, 1] = sy
         out_dv[i, 0] = sx * grad[i, 3] + sy * grad[i, 4]
         out_dv[i, 1] = sx * grad[i, 5] + sy * grad[i, 6]
         if with_density:
             out_drho[i] = sx * grad[i, 8] + sy * grad[i, 9]
+
+
+@njit(cache=True, error_model="numpy")
+def shift_delta_plus(grad, h, kind, n_own, coeff, speed, dt, max_shift, with_density, x, v, rho):
+    """``displacements_delta_plus`` applied in the same pass: x += dr, v += dv and (``with_density``)
+    rho += drho, with no arrays between (a small run's shift was mostly its temporaries). Every
+    owned row adds its (possibly zero) terms, as the array form did, so the bits are the same."""
+    amp = 4.0 * coeff * speed * dt
+    for i in range(n_own):
+        shifts, sx, sy = delta_plus_row(grad, h, kind, i, amp, max_shift)
+        dvx = 0.0
+        dvy = 0.0
+        drho = 0.0
+        if shifts:
+            dvx = sx * grad[i, 3] + sy * grad[i, 4]
+            dvy = sx * grad[i, 5] + sy * grad[i, 6]
+            if with_density:
+                drho = sx * grad[i, 8] + sy * grad[i, 9]
+        x[i, 0] += sx
+        x[i, 1] += sy
+        v[i, 0] += dvx
+        v[i, 1] += dvy
+        if with_density:
+            rho[i] += drho
 
 
 @njit(cache=True, error_model="numpy")
