@@ -4,9 +4,10 @@
 Wendland C2 kernel and h = 1.414 dx (about 25 neighbours, as DualSPHysics' usual set-up) for a fixed
 number of steps on one process: particles, steps, JIT (or cache-load) time, loop time, particle-steps
 per second and peak memory per particle (numpy allocations traced by tracemalloc during set-up and
-loop), and the loop's time per phase (solver/phases.py) with the fixed cost per step and a rebuild in
-force evaluations; the same with the new default numerics (``NEW_NUMERICS``); then a small run
-(the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against both.
+loop), and the loop's time per phase (solver/phases.py) with the time outside the pair passes per
+step and a rebuild in force evaluations; the same with the new default numerics (``NEW_NUMERICS``);
+then a small run (the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against both; then the
+fixed cost per step, fitted over the small run's set-up at a few sizes (``fixed_cost``).
 
 ``re100_bench`` (`python -m solver.bench re100`): that small run as a user runs it, to t = 10 l/U
 with its outputs, against PySPH's 280 s on this machine (issue 9's figure).
