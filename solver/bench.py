@@ -58,11 +58,12 @@ FIXED_RESOLUTIONS, FIXED_STEPS = (10, 20, 30, 40), 1500
 
 
 def fixed_cost(resolutions=FIXED_RESOLUTIONS, steps=FIXED_STEPS):
-    """The fixed cost of a step: the intercept, at zero particles, of the least-squares line through
-    the time per step against the particle count, for the small run's set-up (SMALL) at a few
-    resolutions, without memory tracing. A step's time here is the loop's less its rebuilds and
-    output (a rebuild has its own figure, output its own schedule). The slope is the cost per
-    particle-step. Returns (intercept s, slope s, [(particles, seconds per step), ...])."""
+    """The fixed cost of a step, for the small run's set-up (SMALL) at a few resolutions, without
+    memory tracing: the time per step (the loop's less its rebuilds and output: a rebuild has its
+    own figure, output its own schedule) against the particle count. The smallest set-up's whole
+    step bounds the fixed cost from above; the least-squares line's intercept estimates it (it can
+    come out below zero: the cost per particle grows a little with the size, as the rows outgrow
+    the caches). Returns (intercept s, slope s, [(particles, seconds per step), ...])."""
     import numpy as np
 
     points = []
@@ -136,11 +137,11 @@ def main(steps=100, resolution=200):
     print("  time per phase")
     print_phases(r)
     intercept, slope, points = fixed_cost()
-    print(f"fixed cost per step         {intercept * 1e3:.3f} ms (the intercept of the time per step, "
-          f"rebuilds and output left out, against particles, for the small run's set-up at resolutions "
-          + ", ".join(str(res) for res in FIXED_RESOLUTIONS) + f"; {FIXED_STEPS} steps each, one process; "
-          f"slope {slope * 1e9:.0f} ns a particle-step)")
-    print("  " + ", ".join(f"{n} particles {t * 1e3:.3f} ms" for n, t in points))
+    print(f"fixed cost per step         at most {points[0][1] * 1e3:.3f} ms: a whole step of the small run's "
+          f"set-up at {points[0][0]} particles (resolution {FIXED_RESOLUTIONS[0]}; rebuilds and output "
+          f"left out; {FIXED_STEPS} steps, one process, no memory tracing)")
+    print(f"  least-squares line through " + ", ".join(f"{n} particles {t * 1e3:.3f} ms" for n, t in points)
+          + f": intercept {intercept * 1e3:.3f} ms, slope {slope * 1e9:.0f} ns a particle-step")
     print(f"  total                     {time.perf_counter() - start:.1f} s")
     return 0
 
