@@ -306,6 +306,37 @@ def test_delta_plus_formula_cap_and_exclusions():
     assert np.all(np.isnan(dr[5])) and np.isnan(drho[5])
 
 
+@pytest.mark.parametrize("with_density", [False, True])
+def test_the_fused_delta_plus_shift_moves_rows_as_the_array_form(with_density):
+    """shift_delta_plus (computed and applied in one pass) leaves x, v and rho bitwise as
+    displacements_delta_plus followed by x += dr, v += dv (and rho += drho) did, on hand-made sums
+    with a capped row, a wall, a truncated row and a row by a repulsive wall."""
+    rng = np.random.default_rng(7)
+    n = 40
+    g = rng.normal(size=(n, shifting.COLUMNS))
+    g[:, 2] = shifting.FULL_SUPPORT + 1.0
+    g[:, 7] = 0.0
+    g[0, :2] = [300.0, 400.0]  # capped
+    g[2, 7] = 1.0
+    g[3, 2] = 0.5 * shifting.FULL_SUPPORT
+    kind = np.full(n, FLUID, np.int8)
+    kind[4] = WALL
+    h = np.full(n, 0.1)
+    x, v, rho = rng.normal(size=(n, 2)), rng.normal(size=(n, 2)), 1000.0 + rng.normal(size=n)
+    x[5] = [-0.0, 0.0]  # a signed zero stays what the array form made of it
+    dr, dv, drho = np.empty((n, 2)), np.empty((n, 2)), np.empty(n)
+    args = (g, h, kind, n - 1, 0.5, 2.0, 1e-3, 0.05, with_density)
+    shifting.displacements_delta_plus(*args, dr, dv, drho)
+    expected = x[:n - 1] + dr[:n - 1], v[:n - 1] + dv[:n - 1], rho[:n - 1] + drho[:n - 1]
+    last = x[-1].copy(), v[-1].copy(), rho[-1]
+    shifting.shift_delta_plus(*args, x, v, rho)
+    assert np.array_equal(x[:-1], expected[0]) and np.array_equal(v[:-1], expected[1])
+    assert np.array_equal(np.signbit(x[:-1]), np.signbit(expected[0]))
+    if with_density:
+        assert np.array_equal(rho[:-1], expected[2])
+    assert (x[-1] == last[0]).all() and (v[-1] == last[1]).all() and rho[-1] == last[2]
+
+
 # --- density after a shift ----------------------------------------------------------------------------
 def test_shift_density_gradient_sums():
     """With shift_density = gradient the pair loop also sums grad rho_a = sum_b V_b (rho_b - rho_a)

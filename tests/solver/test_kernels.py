@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from solver.kernels import CUBIC_SPLINE, WENDLAND_C2, dwdr, norm, w
+from solver.kernels import CUBIC_SPLINE, WENDLAND_C2, dwdr, dwdr_over_r, norm, w, w_q
 
 KERNELS = {"cubic_spline": CUBIC_SPLINE, "wendland_c2": WENDLAND_C2}
 
@@ -63,3 +63,23 @@ def test_pair_forces_are_equal_and_opposite(name):
                1e-3, 1000.0, 10.0, 0.5, True, True, False, 0.0, 1.0, 0.0, 0.0, acc, drho,
                False, 1.0, np.zeros((0, 8)), 0, 0.0, np.zeros((0, 5)), 0, 1.0, False, False)
         np.testing.assert_allclose(m[0] * acc[0], -m[1] * acc[1], rtol=1e-13, atol=1e-300)
+
+
+def test_the_cubic_splines_pieces_are_the_papers_to_the_bit():
+    """The branch-free cubic spline (both pieces computed, one selected) gives each piece's own
+    expression bitwise, on both sides of q = 1 and at it: W(q) = 1 - 3/2 q^2 + 3/4 q^3 or
+    1/4 (2 - q)^3, and (1/r) dW/dr = -3 + 9/4 q or -3/4 (2 - q)^2 / q (units of s/h^d, s/h^(d+2))."""
+    q = np.concatenate([np.linspace(0.0, 1.999, 4001), [np.nextafter(1.0, 0.0), 1.0,
+                                                        np.nextafter(1.0, 2.0)]])
+    s, h = norm(CUBIC_SPLINE, 2), 0.7
+    for qi in q:
+        t = 2.0 - qi
+        inner = qi < 1.0
+        assert w_q(CUBIC_SPLINE, qi) == (1.0 - 1.5 * qi * qi + 0.75 * qi * qi * qi if inner
+                                         else 0.25 * t * t * t)
+        assert dwdr_over_r(CUBIC_SPLINE, qi) == (-3.0 + 2.25 * qi if inner else -0.75 * t * t / qi)
+        r = qi * h
+        qr = r / h
+        tr = 2.0 - qr
+        assert w(CUBIC_SPLINE, r, h, s, 2) == (s / (h * h) * (1.0 - 1.5 * qr * qr + 0.75 * qr * qr * qr)
+                                               if qr < 1.0 else s / (h * h) * 0.25 * tr * tr * tr)

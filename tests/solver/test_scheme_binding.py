@@ -1,0 +1,32 @@
+"""The scheme's pair passes are bound to the model's rows once per rebuild (Scheme.bind): the
+binding must follow the rows a rebuild makes, and a bound evaluation must give what a fresh
+binding gives."""
+import numpy as np
+import pytest
+
+from solver.config import resolve
+from solver.setup import build
+
+
+def rates_of(model, shift_sums=False):
+    limits = model.evaluate(shift_sums)
+    return limits, model.acc[:model.n_own].copy(), model.drho[:model.n_own].copy()
+
+
+@pytest.mark.parametrize("overrides", [{}, {"wall_pressure": "extrapolated"},
+                                       {"continuity_form": "plain", "density_diffusion": "none"}])
+def test_a_rebuild_rebinds_the_passes_to_its_new_rows(overrides):
+    model = build(resolve("cavity", {"resolution": 12, **overrides}))
+    rates_of(model)
+    old = model.passes
+    fluid = model.fluid
+    model.p.x[:model.n_own][fluid] += 0.3 * model.scheme.dx * np.sin(np.arange(fluid.sum()))[:, None]
+    model.rebuild()  # new rows (in cell order), new arrays
+    assert model.passes is None
+    bound = rates_of(model, shift_sums=True)
+    assert model.passes is not old
+    model.passes = None  # a fresh binding, made for this very evaluation
+    fresh = rates_of(model, shift_sums=True)
+    assert bound[0] == fresh[0]
+    assert np.array_equal(bound[1], fresh[1]) and np.array_equal(bound[2], fresh[2])
+    assert np.abs(bound[1]).max() > 0.0  # the rates were written into the model's own columns
