@@ -44,7 +44,8 @@ class Model:
         own = self.p if single else self.owned()
         self.p = None  # let the old rows go before the new ones are built (peak memory)
         self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
-        self.renorm_sums = self.renorm = self.pair_q = self._arrays = self.passes = None
+        self.renorm_sums = self.renorm = self.pair_q = self.pair_f = None
+        self._arrays = self.passes = None
         for d in range(self.domain.dim):  # wrap into the period [lower, upper) of a periodic axis
             L = self.domain.period(d)
             if L is not None:
@@ -76,6 +77,8 @@ class Model:
         # the rows): pair loops add to halo rows too; only owned rows are used
         self.acc, self.drho = self.p.acc, self.p.drho
         self.pair_q = np.empty((len(self.p), rates.PACKED))  # the pair pass's packed rows
+        # each half-list pair's kernel factor, from the pre-pass to the force pass
+        self.pair_f = np.empty(len(self.hnbr)) if self.scheme.keeps_pair_factors else None
         rows = len(self.p) if self.scheme.shifting > 0.0 else 0
         self.shift_grad = np.zeros((rows, shifting.COLUMNS))
         rows = len(self.p) if self.scheme.needs_renormalisation else 0

@@ -8,7 +8,9 @@ One pass over each owned particle's neighbour list computes, for a fluid particl
 and for a dynamic-boundary wall particle its d rho/dt from fluid neighbours only. The same pass returns
 the largest |mu_ab| for the acoustic time-step limit. See solver/scheme.py for the order of the passes.
 ``renormalisation`` is the pre-pass of the renormalised continuity equation and of Antuono et al.'s
-density diffusion (the matrix L and the renormalised density gradient).
+density diffusion (the matrix L and the renormalised density gradient). It visits the force pass's
+pairs (without repulsive walls) and keeps each pair's kernel factor F_ab = (1/r) dW/dr for it, so
+the force pass takes no square root and no kernel of its own (a fifth of its time).
 
 Pairs beyond the support 2 h_ab, with h_ab = (h_a + h_b)/2, are skipped (they would add exactly 0).
 """
@@ -59,32 +61,38 @@ RENORM = 5  # per row: L_xx, L_xy, L_yy (renormalisation.py), <grad rho>^L (2, d
 
 
 def renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
-                    repulsive, with_gradient, sums, out):
+                    repulsive, with_gradient, sums, out, pair_f=None):
     """The renormalisation matrix L of every owned fluid row and (``with_gradient``) Antuono et
     al.'s renormalised density gradient <grad rho>^L = L sum_b (rho_b - rho_a) grad_a W_ab V_b,
     over the pairs of a fluid row with fluid and dynamic-wall rows, visiting each pair once in the
     global order of the half lists (so it is bitwise the same on any number of ranks). Wall rows
     get L = identity and a zero gradient. ``out``: RENORM columns per row; ``sums``: as many.
-    Compiled once per (kernel, repulsive, with_gradient, constant h) (``renormalisation_pass``)."""
+    ``pair_f`` (one per half-list pair, or None): where to keep each pair's kernel factor
+    F_ab = (1/r) dW/dr, 0 for a pair beyond the support, for the force pass of the same
+    evaluation (``forces``' ``pair_f``), which then need not compute it again.
+    Compiled once per (kernel, repulsive, with_gradient, constant h, keeping F)
+    (``renormalisation_pass``)."""
     bind_renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
-                         repulsive, with_gradient, sums, out)()
+                         repulsive, with_gradient, sums, out, pair_f)()
 
 
 def bind_renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
-                         repulsive, with_gradient, sums, out):
+                         repulsive, with_gradient, sums, out, pair_f=None):
     """``renormalisation`` bound to its rows and options: returns ``call()`` (as ``bind_forces``)."""
-    fn = renormalisation_pass(kernel, bool(repulsive), bool(with_gradient), bool(constant(h)))
-    args = (x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out)
+    keep_f = pair_f is not None
+    fn = renormalisation_pass(kernel, bool(repulsive), bool(with_gradient), bool(constant(h)), keep_f)
+    args = (x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out,
+            pair_f if keep_f else np.empty(0))
     return lambda: fn(*args)
 
 
 @lru_cache(maxsize=None)
-def renormalisation_pass(kernel, repulsive, with_gradient, const_h):
+def renormalisation_pass(kernel, repulsive, with_gradient, const_h, keep_f=False):
     """``renormalisation`` for one combination of options (closure constants, as ``pair_pass``).
     With a constant h, h_ab = (h_a + h_b)/2 = h exactly, so its fixed factors are the same numbers."""
 
     @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
-    def pass_(x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out):
+    def pass_(x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out, pair_f):
         n_all = x.shape[0]
         for j in range(n_all):
             for c in range(RENORM):
@@ -100,6 +108,8 @@ def renormalisation_pass(kernel, repulsive, with_gradient, const_h):
                 j = np.uint32(hnbr[k])
                 fluid_j = kind[j] == 0
                 if repulsive and not (fluid_i and fluid_j):
+                    if keep_f:
+                        pair_f[k] = 0.0
                     continue
                 dx = x[i, 0] - x[j, 0]
                 dy = x[i, 1] - x[j, 1]
@@ -112,8 +122,12 @@ def renormalisation_pass(kernel, repulsive, with_gradient, const_h):
                     rs = support * hij
                     inv_h = 1.0 / hij
                 if r2 >= rs * rs or r2 == 0.0:
+                    if keep_f:
+                        pair_f[k] = 0.0
                     continue
                 f = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
+                if keep_f:
+                    pair_f[k] = f
                 gx = f * dx
                 gy = f * dy
                 vol_j = m[j] / rho[j]
@@ -176,7 +190,8 @@ def shift_density_change(x, rho, m, h, kind, order, hstart, hnbr, dr, kernel, s,
 def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
            kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
            repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, with_shift, vol0, shift_grad,
-           diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None):
+           diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None,
+           pair_f=None):
     """Accelerations and density rates of every row, visiting each pair once (half lists).
 
     ``diffusion``: density_diffusion.NONE | MOLTENI | ANTUONO, with ``diff_coeff`` = delta c0;
@@ -184,7 +199,8 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     ANTUONO and ``renormalised`` read ``renorm`` (``renormalisation``; halo rows refreshed).
     ``shift_form``: 0 Skillen, 1 delta+ (physics/shifting.py; ``dx0``: the lattice spacing for
     W(dx)); ``shift_density``: also accumulate grad rho for the shift's density correction.
-    ``q``: a (rows, PACKED) work array (allocated here if None).
+    ``q``: a (rows, PACKED) work array (allocated here if None). ``pair_f``: the kernel factors
+    of the half-list pairs as this evaluation's ``renormalisation`` kept them (None: computed here).
 
     The pair loop is compiled once per combination of the options that select terms
     (``pair_pass``), so each combination runs branch-free; ``dim`` is not used (2D only).
@@ -193,13 +209,15 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     return bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, kernel, s, dim,
                        support, nu, rho0, c0, alpha, laminar, artificial, repulsive, rep_d, rep_r0,
                        fx, fy, out_acc, out_drho, vol0, shift_grad, diffusion, diff_coeff, renorm,
-                       shift_form, dx0, with_shift and shift_density, renormalised, q)(with_shift)
+                       shift_form, dx0, with_shift and shift_density, renormalised, q,
+                       pair_f)(with_shift)
 
 
 def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                 kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
                 repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad,
-                diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None):
+                diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None,
+                pair_f=None):
     """``forces`` bound to its rows and options: returns ``call(with_shift)``, which runs the pass
     (with the shifting sums, and ``shift_density``'s, when ``with_shift``). The arrays are read
     when called, so a binding holds while the rows' arrays are only updated in place (between
@@ -207,13 +225,14 @@ def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     if q is None or q.shape[0] < x.shape[0]:
         q = np.empty((x.shape[0], PACKED))
     const_h = bool(constant(h))
+    cached_f = pair_f is not None
     options = (kernel, const_h, bool(laminar), bool(artificial), bool(repulsive), int(diffusion),
-               bool(renormalised))
+               bool(renormalised), cached_f)
     plain = pair_pass(*options, False, int(shift_form), False)
     shifted = pair_pass(*options, True, int(shift_form), bool(shift_density))
     args = (x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
             c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
-            renorm, dx0, q)
+            renorm, dx0, q, pair_f if cached_f else np.empty(0))
 
     def call(with_shift=False):
         return (shifted if with_shift else plain)(*args)
@@ -231,7 +250,7 @@ def constant(h):
 
 
 @lru_cache(maxsize=None)
-def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renormalised,
+def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renormalised, cached_f,
               with_shift, shift_form, shift_density):
     """The fused pair pass for one combination of options, compiled (or loaded from numba's
     cache) on first use only: the options are closure constants, so the compiler drops the
@@ -245,7 +264,7 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
     @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
     def pass_(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
               c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
-              renorm, dx0, q):
+              renorm, dx0, q, pair_f):
         n_all = x.shape[0]
         # What the pair loop reads of a neighbour, one row per particle: two cache lines, not ten.
         for j in range(n_all):
@@ -293,23 +312,31 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                 fluid_j = kind[j] == 0
                 if not fluid_i and not fluid_j:
                     continue  # wall-wall pairs add nothing
+                if cached_f:  # the pre-pass's F_ab, the same product of the same numbers
+                    f = pair_f[k]
+                    if f == 0.0:  # beyond the support (F_ab is not 0 within it)
+                        continue
                 dx = xi - q[j, 0]
                 dy = yi - q[j, 1]
                 r2 = dx * dx + dy * dy
                 if const_h:
                     hij = h_const
-                    if r2 >= rs2_const or r2 == 0.0:
+                    if not cached_f and (r2 >= rs2_const or r2 == 0.0):
                         continue
                     inv_h = inv_h_const
                 else:
                     hij = 0.5 * (hi + q[j, 9])
                     rs = support * hij
-                    if r2 >= rs * rs or r2 == 0.0:
+                    if not cached_f and (r2 >= rs * rs or r2 == 0.0):
                         continue
                     inv_h = 1.0 / hij
-                qij = r2 ** 0.5 * inv_h
-                sh2 = s * inv_h * inv_h
-                f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
+                qij = 0.0
+                sh2 = 0.0
+                if with_shift or not cached_f:
+                    qij = r2 ** 0.5 * inv_h
+                    sh2 = s * inv_h * inv_h
+                if not cached_f:
+                    f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
                 gx = f * dx  # grad_i W_ij; grad_j W_ji = -(gx, gy)
                 gy = f * dy
                 inv_r2 = 1.0 / fused(0.01 * hij, hij, r2)  # as the loop with run-time h fused it

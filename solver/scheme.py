@@ -6,7 +6,8 @@ One evaluation of the right-hand side, on owned rows, in this order:
   3. smoothing length h_a = h0 (rho0/rho_a)^(1/d)           [variable_h]            (paper eq. 6)
   4. pressure from the Tait EOS, every row                                           physics/eos.py
   5. wall velocity for the viscous term (and wall pressure), halo refresh            physics/walls.py
-  6. renormalisation matrix L and renormalised density gradient, then halo refresh of them
+  6. renormalisation matrix L and renormalised density gradient (keeping each pair's kernel
+     factor for step 7), then halo refresh of them
      [continuity_form = renormalised or density_diffusion = antuono]     rates.py,
      physics/renormalisation.py, physics/density_diffusion.py
   7. continuity + density diffusion + pressure + viscosity + repulsion + body force, one fused
@@ -111,6 +112,12 @@ class Scheme:
         return self.renormalised or self.diffusion == density_diffusion.ANTUONO
 
     @property
+    def keeps_pair_factors(self):
+        """The pre-pass keeps each pair's kernel factor for the force pass (rates.renormalisation):
+        where it runs over the same pairs as the force pass, i.e. without repulsive walls."""
+        return self.needs_renormalisation and not self.repulsive
+
+    @property
     def radius(self):
         """Neighbour-list radius: the largest kernel support plus the skin."""
         return self.support * self.h_max + self.skin
@@ -166,7 +173,7 @@ class Scheme:
             renormalisation = rates.bind_renormalisation(
                 p.x, p.rho, p.m, p.h, p.kind, model.order, model.hstart, model.hnbr, n, self.kernel,
                 self.norm, self.support, self.repulsive, self.diffusion == density_diffusion.ANTUONO,
-                model.renorm_sums, model.renorm)
+                model.renorm_sums, model.renorm, model.pair_f)
         forces = rates.bind_forces(
             p.x, p.v, model.v_visc, p.rho, p.p, p.m, p.h, p.kind, model.order, model.hstart,
             model.hnbr, n,
@@ -176,7 +183,8 @@ class Scheme:
             self.body_force[0], self.body_force[1], model.acc, model.drho,
             self.dx ** self.dim, model.shift_grad,
             self.diffusion, self.delta * self.c0, model.renorm, self.shifting_form, self.dx,
-            self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised, model.pair_q)
+            self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised, model.pair_q,
+            model.pair_f)
         return BoundPasses(renormalisation, forces)
 
     def _wall_state(self, model):

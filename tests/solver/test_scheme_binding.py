@@ -30,3 +30,31 @@ def test_a_rebuild_rebinds_the_passes_to_its_new_rows(overrides):
     assert bound[0] == fresh[0]
     assert np.array_equal(bound[1], fresh[1]) and np.array_equal(bound[2], fresh[2])
     assert np.abs(bound[1]).max() > 0.0  # the rates were written into the model's own columns
+
+
+@pytest.mark.parametrize("overrides", [{}, {"resolution": 20, "nu": 1e-8},
+                                       {"density_diffusion": "molteni"},
+                                       {"continuity_form": "plain"},
+                                       {"wall_pressure": "extrapolated"}])
+def test_the_force_pass_on_the_prepass_kernel_factors_is_bitwise_its_own(overrides):
+    """With the renormalisation pre-pass, the force pass reads each pair's kernel factor from it
+    (model.pair_f) instead of computing it: the rates (and the shifting sums) are bitwise those
+    it computes alone."""
+    model = build(resolve("cavity", {"resolution": 16, **overrides}))
+    assert model.scheme.keeps_pair_factors and model.pair_f is not None
+    cached = rates_of(model, shift_sums=True), model.shift_grad.copy()
+    model.pair_f, model.passes = None, None  # the force pass computes its own factors
+    alone = rates_of(model, shift_sums=True), model.shift_grad.copy()
+    assert cached[0][0] == alone[0][0]
+    assert np.array_equal(cached[0][1], alone[0][1]) and np.array_equal(cached[0][2], alone[0][2])
+    assert np.array_equal(cached[1], alone[1])
+
+
+@pytest.mark.parametrize("overrides", [
+    {"boundary": "repulsive"},  # the pre-pass skips the fluid-wall pairs that the force pass takes
+    {"continuity_form": "plain", "density_diffusion": "molteni"},  # no pre-pass at all
+])
+def test_without_the_prepass_over_the_same_pairs_the_force_pass_computes_its_factors(overrides):
+    model = build(resolve("cavity", {"resolution": 12, **overrides}))
+    assert not model.scheme.keeps_pair_factors and model.pair_f is None
+    assert np.isfinite(model.evaluate()).all()
