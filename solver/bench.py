@@ -6,7 +6,8 @@ number of steps on one process: particles, steps, JIT (or cache-load) time, loop
 per second and peak memory per particle (numpy allocations traced by tracemalloc during set-up and
 loop), and the loop's time per phase (solver/phases.py) with the time outside the pair passes per
 step and a rebuild in force evaluations; the same with the new default numerics (``NEW_NUMERICS``);
-then a small run (the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against both; then the
+then a small run (the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against both and against
+the same set-up at the bench's resolution (only the size differs); then the
 fixed cost per step, fitted over the small run's set-up at a few sizes (``fixed_cost``).
 
 ``re100_bench`` (`python -m solver.bench re100`): that small run as a user runs it, to t = 10 l/U
@@ -29,13 +30,17 @@ from solver.cases.registry import BENCH as BENCH_CASE  # noqa: E402  (the one ca
 
 def measure(resolution, steps, bench_kernel=True, trace_memory=True, **overrides):
     """One run of the bench case; with ``trace_memory`` its peak memory is traced (tracemalloc,
-    which slows every Python allocation: the fixed-cost fit runs without it)."""
+    which slows every Python allocation: the fixed-cost fit runs without it), after the same set-up
+    has run a few steps at resolution 10 untraced, so that what numba allocates to load or compile
+    its functions (some 15 MB, once per process) is not counted per particle."""
     from solver.config import resolve
     from solver.integrator import INTEGRATORS
     from solver.setup import build
     from solver.simulation import Simulation
 
     kernel = {"kernel": "wendland_c2", "h_over_dx": 1.414} if bench_kernel else {}
+    if trace_memory:
+        measure(10, 5, bench_kernel, False, **overrides)
     run = resolve(BENCH_CASE, {"resolution": resolution, **kernel, "max_steps": steps, **overrides})
     if trace_memory:
         tracemalloc.start()
@@ -100,7 +105,8 @@ def print_phases(r):
         print(f"  outside the pair passes   {r['fixed_seconds_per_step'] * 1e3:.3f} ms a step "
               "(loop minus pair passes, rebuilds and output: O(N) sweeps and the fixed cost)")
     if r["force_evaluation_seconds"]:
-        print(f"  one force evaluation      {r['force_evaluation_seconds'] * 1e3:.2f} ms")
+        print(f"  one force evaluation      {r['force_evaluation_seconds'] * 1e3:.2f} ms "
+              "(its pair passes: pre-pass, wall state, forces)")
     if r["rebuild_over_force_evaluation"]:
         print(f"  one rebuild               {r['rebuild_seconds'] * 1e3:.2f} ms = "
               f"{r['rebuild_over_force_evaluation']:.2f} force evaluations")
@@ -136,6 +142,11 @@ def main(steps=100, resolution=200):
           f"{r['particles'] * r['steps'] / r['loop_cpu_seconds'] / 1e6:.3f} M per CPU second)")
     print("  time per phase")
     print_phases(r)
+    # the same run made big: the one comparison in which only the size differs
+    big = measure(resolution, SMALL_STEPS // 6, bench_kernel=False, trace_memory=False, **SMALL)
+    print(f"  the same set-up at resolution {resolution} ({big['particles']} particles, "
+          f"{big['steps']} steps): {big['particle_steps_per_second'] / 1e6:.3f} M particle-steps per "
+          f"second; the small run is at {r['particle_steps_per_second'] / big['particle_steps_per_second']:.0%} of it")
     intercept, slope, points = fixed_cost()
     print(f"fixed cost per step         at most {points[0][1] * 1e3:.3f} ms: a whole step of the small run's "
           f"set-up at {points[0][0]} particles (resolution {FIXED_RESOLUTIONS[0]}; rebuilds and output "

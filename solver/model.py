@@ -28,6 +28,7 @@ class Model:
         self.halo = halo
         self.n_own = len(particles)
         self.p = particles
+        del particles  # the first rebuild frees the layout's rows as it sorts them (peak memory)
         self.timer = PhaseTimer()  # seconds per phase of the loop (solver/phases.py)
         self.grid = Grid(np.array(domain.lower) - scheme.radius, np.array(domain.upper) + scheme.radius,
                          scheme.radius)
@@ -40,7 +41,7 @@ class Model:
         t = clock()
         n, single = self.n_own, isinstance(self.halo, PeriodicImages)
         # no MPI strips (nothing migrates): wrap the current rows in place and take them in cell
-        # order in one copy
+        # order
         own = self.p if single else self.owned()
         self.p = None  # let the old rows go before the new ones are built (peak memory)
         self.acc = self.drho = self.shift_grad = self.v_visc = self.nbr = self.hnbr = None
@@ -53,16 +54,21 @@ class Model:
                 xs = own.x[:n, d]
                 xs[xs < lo] += L
                 xs[xs >= lo + L] -= L
-        if single:
-            own = own.take(self.grid.cell_order(own.x[:n], own.id[:n]))
+        if single:  # the images are chosen from the sorted positions, then every row is copied
+            # once: the owned rows in cell order and, as placeholders, the images (the refresh
+            # below writes them)
+            order = self.grid.cell_order(own.x[:n], own.id[:n])
+            n_halo = self.halo.select(own.x[order], self.scheme.radius)
+            self.p = own.take(np.concatenate([order, np.full(n_halo, order[0] if n else 0)]))
+            del own  # the old rows go now, not after the lists are built (peak memory)
         else:
             own = self.halo.migrate(own)
             self.n_own = len(own)
             own = own.take(self.grid.cell_order(own.x, own.id))
-        # the MPI strips send the selected rows' values with the selection (one round of messages)
-        rows = None if single else {f.name: getattr(own, f.name) for f in fields(own)}
-        n_halo = self.halo.select(own.x, self.scheme.radius, rows)
-        self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
+            # the selected rows' values go with the selection (one round of messages)
+            rows = {f.name: getattr(own, f.name) for f in fields(own)}
+            n_halo = self.halo.select(own.x, self.scheme.radius, rows)
+            self.p = Particles.concat([own, own.take(np.zeros(n_halo, dtype=np.int64))])
         self.v_visc = np.zeros_like(self.p.x)
         self._arrays = None  # arrays() of the new rows, made on first use
         self.halo.refresh(self.arrays(), self.n_own, ALL_FIELDS)

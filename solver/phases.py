@@ -53,15 +53,19 @@ class PhaseTimer:
 
     def report(self, loop_seconds, steps):
         """The summary's figures: seconds per phase (``other``: the loop minus the rest), calls,
-        the fixed cost per step (the loop minus the pair passes (the wall extrapolation is one),
-        lists, rebuilds and output, per step) and one rebuild (lists and the rest) in units of one
-        force evaluation."""
+        the time per step outside the pair passes (the loop minus the pair passes (the wall
+        extrapolation is one), lists, rebuilds and output, per step: ``fixed_seconds_per_step``,
+        the O(N) sweeps and the fixed cost together), one force evaluation (every pair pass of one
+        evaluation of the rates: pre-pass, wall state, force pass) and one rebuild (lists and the
+        rest) in units of it."""
         seconds = dict(self.seconds)
         seconds["other"] = max(0.0, loop_seconds - sum(v for k, v in seconds.items() if k != "other"))
-        passes = ("summation", "renormalisation", "forces", "transport", "wall_state", "neighbour_lists",
-                  "rebuild", "output")
+        evaluation = ("summation", "renormalisation", "forces", "transport", "wall_state")
+        passes = (*evaluation, "neighbour_lists", "rebuild", "output")
         fixed = loop_seconds - sum(seconds[k] for k in passes)
-        forces = seconds["forces"] / self.calls["forces"] if self.calls["forces"] else None
+        # one evaluation of the rates: every pair pass it makes (the force pass is one per evaluation)
+        calls = self.calls["forces"]
+        forces = sum(seconds[k] for k in evaluation) / calls if calls else None
         rebuilds = self.calls["neighbour_lists"]
         rebuild = (seconds["neighbour_lists"] + seconds["rebuild"]) / rebuilds if rebuilds else None
         return {"phase_seconds": seconds, "phase_calls": dict(self.calls),

@@ -75,8 +75,6 @@ def build(run, halo=None, particles=None):
     summation = params["density"] == "summation"
     mass = lattice_mass(kernel, h0, dx, params["rho0"]) if summation else params["rho0"] * dx**dim
     repulsive = params["boundary"] == "repulsive"
-    if particles is None:
-        particles = run.case.layout(params, run.geometry(mass))
     force = run.case.body_force(params)
     scheme = Scheme(
         kernel=kernel, norm=norm(kernel, dim), dim=dim, dx=dx, h0=h0, h_max=run.h_max,
@@ -102,4 +100,6 @@ def build(run, halo=None, particles=None):
     )
     domain = run.domain
     halo = PeriodicImages(domain) if halo is None else halo(domain, scheme)
-    return Model(particles, domain, scheme, halo)
+    # the layout is made in the call, so that no name here holds it while the model sorts it
+    return Model(run.case.layout(params, run.geometry(mass)) if particles is None else particles,
+                 domain, scheme, halo)
