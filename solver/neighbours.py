@@ -68,8 +68,10 @@ def _room(nbr, k, more):
 
 @njit(cache=True)
 def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need, kind):
-    """CSR neighbour lists (self included) of rows 0..n_own-1 among all rows, in the global order
-    (cells dy, then dx, from -1 to +1; within a cell by id).
+    """CSR neighbour lists of rows 0..n_own-1 among all rows, in the global order (cells dy, then
+    dx, from -1 to +1; within a cell by id): a fluid row lists every row (itself included), a wall
+    row its fluid rows only (what the wall passes read: a wall's own neighbours are mostly walls,
+    and listing them cost as much as the half lists).
 
     Only rows with ``need[i]`` get a list (the others an empty one): the pair loops run on half
     lists, and full lists serve only the wall passes (and summation density). One sweep; the buffer
@@ -82,6 +84,7 @@ def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need, kind):
     for i in range(n_own):
         if need[i]:
             xi, yi = x[i, 0], x[i, 1]
+            wall_i = kind[i] != 0
             for oy in range(-1, 2):
                 yy = cy[i] + oy
                 if yy < 0 or yy >= ncy:
@@ -92,6 +95,8 @@ def build_lists(x, cx, cy, order, start, ncx, ncy, n_own, radius, need, kind):
                 nbr = _room(nbr, k, hi - lo)
                 for b in range(lo, hi):
                     j = order[b]
+                    if wall_i and kind[j] != 0:
+                        continue
                     dx = xi - x[j, 0]
                     dy = yi - x[j, 1]
                     if dx * dx + dy * dy < r2max:

@@ -31,6 +31,8 @@ def extrapolate(x, v, p, kind, wall_v, nbr_start, nbr, n_own, kernel, h, s, dim,
     """Viscous-term velocity (and optionally pressure) of every owned wall particle.
 
     Fluid rows get v_visc = v. A wall particle without fluid neighbours keeps its prescribed velocity.
+    A wall row's full list holds its fluid neighbours only (neighbours.build_lists); the kind test
+    below keeps any list right.
     """
     for i in range(n_own):
         if kind[i] == 0:

@@ -2,7 +2,8 @@
 
 What the lists promise (module and function docstrings):
   * full lists (``build_lists``): for every owned row i with ``need[i]``, every row j (owned or
-    halo, self included) with |x_i - x_j| < radius; rows without ``need`` get an empty list;
+    halo, self included) with |x_i - x_j| < radius, a wall row's fluid rows only; rows without
+    ``need`` get an empty list;
   * half lists (``build_half_lists``): every pair closer than radius exactly once, and only pairs
     with at least one owned row (< n_own) and at least one fluid row (kind 0);
   * the global order: a row's neighbours come cell by cell (dy, then dx, from -1 to +1) and by
@@ -49,7 +50,8 @@ def brute_full(grid, x, ids, kind, n_own, radius, need):
         if not need[i]:
             out.append([])
             continue
-        js = [j for j in range(len(x)) if d2[i, j] < radius * radius]
+        js = [j for j in range(len(x)) if d2[i, j] < radius * radius
+              and (kind[i] == FLUID or kind[j] == FLUID)]
         out.append(sorted(js, key=lambda j: list_key(grid, x, ids, i, j)))
     return out
 
@@ -126,7 +128,8 @@ def with_images(x, ids, kind, period, band):
 @pytest.mark.parametrize("full_for_fluid", [False, True])
 def test_full_lists_match_brute_force_in_global_order(seed, cell_factor, full_for_fluid):
     """Each owned row with ``need`` (walls; fluid too with full_for_fluid) lists exactly the rows
-    closer than the radius, itself and halo rows included, in the order (cell dy, cell dx, id);
+    closer than the radius, itself and halo rows included (a wall: the fluid ones only), in the
+    order (cell dy, cell dx, id);
     every other owned row has an empty list. Cells larger than the radius must not add pairs."""
     radius = 0.09
     x, ids, kind, n_own = random_set(seed)
@@ -252,7 +255,7 @@ def test_periodic_images_give_exactly_the_periodic_pairs(period, seed):
     """With periodic images (copies shifted by +-L in x, and in y with the corners when doubly
     periodic) in a band of one radius, the full list of every owned particle holds exactly its
     neighbours in the periodic system: each (partner id, image shift) closer than the radius
-    once; and across the half lists each owned particle meets each of its periodic partners
+    once (a wall: its fluid partners); and across the half lists each owned particle meets each of its periodic partners
     exactly once (wall-wall partners excepted)."""
     radius = 0.12
     lx, ly = period
@@ -273,8 +276,10 @@ def test_periodic_images_give_exactly_the_periodic_pairs(period, seed):
         s = shift_of(xa[j], x[owner[j]], period) if j >= n else (0, 0)
         return (int(ida[j]), *s)
 
-    for i, js in enumerate(unpack_full(full, n)):
-        assert Counter(partner(j) for j in js) == truth[i]
+    kind_of = dict(zip(ids.tolist(), kind.tolist()))
+    for i, js in enumerate(unpack_full(full, n)):  # a wall lists its fluid partners only
+        assert Counter(partner(j) for j in js) == Counter(
+            {k: c for k, c in truth[i].items() if kind[i] == FLUID or kind_of[k[0]] == FLUID})
     # half lists: each entry serves its owned end(s); shifts are relative to the owned end
     met = [Counter() for _ in range(n)]
     for i, js in unpack_half(half):
@@ -284,7 +289,6 @@ def test_periodic_images_give_exactly_the_periodic_pairs(period, seed):
                 met[i][partner(j)] += 1
             if j < n:
                 met[j][partner(i)] += 1
-    kind_of = dict(zip(ids.tolist(), kind.tolist()))
     for i in range(n):
         # no self pair and no wall-wall pair in the half lists
         want = Counter({k: c for k, c in truth[i].items() if k != (int(ids[i]), 0, 0)
