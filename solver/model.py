@@ -8,7 +8,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from solver import rates
+from solver import prepass, rates
 from solver.halo import ALL_FIELDS, PeriodicImages
 from solver.neighbours import Grid, max_displacement
 from solver.phases import PhaseTimer, clock
@@ -88,8 +88,8 @@ class Model:
         rows = len(self.p) if self.scheme.shifting > 0.0 else 0
         self.shift_grad = np.zeros((rows, shifting.COLUMNS))
         rows = len(self.p) if self.scheme.needs_renormalisation else 0
-        self.renorm_sums = np.zeros((rows, rates.RENORM))
-        self.renorm = np.zeros((rows, rates.RENORM))  # L and <grad rho>^L of every row
+        self.renorm_sums = np.zeros((rows, prepass.RENORM))
+        self.renorm = np.zeros((rows, prepass.RENORM))  # L and <grad rho>^L of every row
         self.fluid = self.p.kind[:self.n_own] == FLUID
         self._arrays = None  # arrays() again, now with the pre-pass's columns (renorm)
         self.passes = None   # the scheme's pair passes, bound to these rows at the next evaluation

@@ -8,7 +8,7 @@ One evaluation of the right-hand side, on owned rows, in this order:
   5. wall velocity for the viscous term (and wall pressure), halo refresh            physics/walls.py
   6. renormalisation matrix L and renormalised density gradient (keeping each pair's kernel
      factor for step 7), then halo refresh of them
-     [continuity_form = renormalised or density_diffusion = antuono]     rates.py,
+     [continuity_form = renormalised or density_diffusion = antuono]     prepass.py,
      physics/renormalisation.py, physics/density_diffusion.py
   7. continuity + density diffusion + pressure + viscosity + repulsion + body force, one fused
      pass (and, in the step's second evaluation when a shift is due, the shifting sums)  rates.py
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver import rates
+from solver import prepass, rates
 from solver.kernels import SUPPORT
 from solver.physics import density_diffusion, eos, walls
 from solver.particles import FLUID
@@ -113,7 +113,7 @@ class Scheme:
 
     @property
     def keeps_pair_factors(self):
-        """The pre-pass keeps each pair's kernel factor for the force pass (rates.renormalisation):
+        """The pre-pass keeps each pair's kernel factor for the force pass (prepass.renormalisation):
         where it runs over the same pairs as the force pass, i.e. without repulsive walls."""
         return self.needs_renormalisation and not self.repulsive
 
@@ -170,7 +170,7 @@ class Scheme:
         p, n = model.p, model.n_own
         renormalisation = None
         if self.needs_renormalisation:
-            renormalisation = rates.bind_renormalisation(
+            renormalisation = prepass.bind_renormalisation(
                 p.x, p.rho, p.m, p.h, p.kind, model.order, model.hstart, model.hnbr, n, self.kernel,
                 self.norm, self.support, self.repulsive, self.diffusion == density_diffusion.ANTUONO,
                 model.renorm_sums, model.renorm, model.pair_f)

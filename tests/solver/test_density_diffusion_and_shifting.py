@@ -165,7 +165,7 @@ def test_diffusion_skips_fluid_wall_pairs():
 # --- renormalisation and the renormalised continuity ----------------------------------------------
 def test_renormalisation_matrix_inverts_the_moment_matrix():
     """invert gives M^-1 of the symmetric 2 x 2 matrix M (hand values) and the identity for a
-    singular M; on a perturbed lattice L (rates.renormalisation) times the moment matrix
+    singular M; on a perturbed lattice L (prepass.renormalisation) times the moment matrix
     sum_b (x_b - x_a) (x) grad_a W_ab V_b computed directly is the identity (rtol 1e-12)."""
     lxx, lxy, lyy = renormalisation.invert(2.0, 1.0, 3.0)
     np.testing.assert_allclose(np.array([[lxx, lxy], [lxy, lyy]]) @ [[2.0, 1.0], [1.0, 3.0]],

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from solver import rates
+from solver import prepass, rates
 from solver.kernels import CUBIC_SPLINE, SUPPORT, WENDLAND_C2, norm
 from solver.neighbours import Grid
 from solver.particles import grid_points
@@ -70,7 +70,7 @@ class State:
                rep_d=0.0, rep_r0=1.0, body=(0.0, 0.0), with_shift=False, p=None, diffusion=0,
                delta=0.0, shift_form=0, shift_density=False, renormalised=False):
         """rates.forces on this state; with Antuono's diffusion or the renormalised continuity
-        (``diffusion`` = 2, ``renormalised``) the pre-pass rates.renormalisation runs first
+        (``diffusion`` = 2, ``renormalised``) the pre-pass prepass.renormalisation runs first
         (its output is kept in ``self.renorm``)."""
         n = len(self.x)
         radius = SUPPORT * self.h.max()
@@ -82,11 +82,11 @@ class State:
         grad = np.zeros((n if with_shift else 0, shifting.COLUMNS))
         v_visc = self.v if self.v_visc is None else self.v_visc
         rows = n if (renormalised or diffusion == 2) else 0
-        self.renorm = np.zeros((rows, rates.RENORM))
+        self.renorm = np.zeros((rows, prepass.RENORM))
         if rows:
-            rates.renormalisation(self.x, self.rho, self.m, self.h, self.kind, order, hstart, hnbr,
+            prepass.renormalisation(self.x, self.rho, self.m, self.h, self.kind, order, hstart, hnbr,
                                   n, kernel, norm(kernel, 2), SUPPORT, repulsive, diffusion == 2,
-                                  np.zeros((n, rates.RENORM)), self.renorm)
+                                  np.zeros((n, prepass.RENORM)), self.renorm)
         rates.forces(self.x, self.v, v_visc, self.rho, p, self.m, self.h, self.kind, order, hstart,
                      hnbr, n, kernel, norm(kernel, 2), 2, SUPPORT, nu, self.rho0, self.c0, alpha,
                      laminar, artificial, repulsive, rep_d, rep_r0, body[0], body[1], acc, drho,
