@@ -168,7 +168,8 @@ def cmd_validate(args):
 
     if args.ranks < 1:
         raise ParameterError("ranks", args.ranks, "an integer >= 1", "out of range:")
-    checks, skipped = without(selected_checks(args.case, args.quick, args.check), args.skip)
+    selection = selected_checks(args.case, args.quick, args.check)
+    checks, skipped = without(selection, args.skip)
     if args.list:
         for c in checks:
             print(f"{c.case}/{c.name}{' [quick]' * c.quick}: {c.describe_setups()}; {c.figure_doc} "
@@ -179,7 +180,8 @@ def cmd_validate(args):
         "".join(f" --skip {n}" for n in args.skip) + f" --ranks {args.ranks}" * (args.ranks > 1)
     try:
         rows = validate(checks, args.out, args.ranks, say=lambda line: print(line, flush=True),
-                        quick=args.quick, command=command, skipped=skipped, reuse=args.reuse)
+                        quick=args.quick, command=command, skipped=skipped, reuse=args.reuse,
+                        selection=selection)
     except KeyboardInterrupt:  # the running `wcsph run` got the same Ctrl-C and kept its snapshot
         print("wcsph: validate interrupted; no report written", file=sys.stderr)
         return EXIT_INTERRUPTED

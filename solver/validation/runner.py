@@ -116,7 +116,7 @@ def reused(case: str, setup, ranks: int, out: Path) -> RunOutput | None:
     if not (out / "summary.json").is_file() or not done.succeeded:
         return None
     s = done.summary
-    if s.get("case") != case or s.get("ranks", 1) != ranks or _differences(s, setup):
+    if s.get("case") != case or s.get("ranks", 1) != ranks or _stale(s, case, setup, ranks):
         return None
     record = out.with_suffix(".run.json")
     wall = (json.loads(record.read_text())["wall_seconds"] if record.is_file()
@@ -160,15 +160,19 @@ def evaluate(c, outputs: list) -> Verdict:
 
 
 def validate(checks, out, default_ranks=1, runner=run_subprocess, say=print, quick=False,
-             command="wcsph validate", skipped=(), reuse=False) -> list[dict]:
+             command="wcsph validate", skipped=(), reuse=False, selection=None) -> list[dict]:
     """Run every set-up once (with ``reuse``, not those whose finished run is already in ``out``),
-    judge every check, write the report into ``out``, with ``skipped`` as checks not run; the rows."""
+    judge every check, write the report into ``out``, with ``skipped`` as checks not run; the rows.
+    ``selection``: the checks as selected before the skips (default ``checks``), whose plan names
+    the run folders, so that skipping a check does not rename the other runs' folders (which
+    ``reuse`` looks in)."""
     from solver.validation import report
 
     start = time.monotonic()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = plan(checks, default_ranks)
+    needed = {run_key(c, s, default_ranks) for c in checks for s in c.setups}
+    runs = {k: v for k, v in plan(selection or checks, default_ranks).items() if k in needed}
     keys = [[run_key(c, s, default_ranks) for s in c.setups] for c in checks]
     outputs, verdicts = {}, {}
     say(f"wcsph validate: {_count(len(checks), 'check')}, {_count(len(runs), 'run')}, into {out}/")
@@ -234,6 +238,22 @@ def judge_runs(case: str, name: str, *outs) -> Verdict:
         if wrong:
             raise ValueError(f"{case}/{name}: the run's parameters differ from the set-up: {wrong}")
     return evaluate(c, outputs)
+
+
+def _stale(summary: dict, case: str, setup, ranks: int) -> dict:
+    """{name: (today's value, the run's)} of every parameter in which a finished run differs from
+    the set-up as it resolves today: the overrides, and the case's defaults and rules too (a run
+    made before a default or a rule such as t_end = auto changed is not this set-up any more)."""
+    today = json.loads(json.dumps(resolved_parameters(case, dict(setup.overrides), ranks)))
+    ran = summary.get("parameters", {})
+    return {k: (v, ran.get(k)) for k, v in today.items() if ran.get(k) != v}
+
+
+def resolved_parameters(case: str, overrides: dict, ranks: int) -> dict:
+    """Every parameter of a set-up as a run of it today would record them (solver.config.resolve)."""
+    from solver.config import resolve
+
+    return dict(resolve(case, overrides, ranks=ranks).params)
 
 
 def _differences(summary: dict, setup) -> dict:

@@ -14,6 +14,7 @@ import pytest
 from solver.cases.registry import BUILTIN, get_case
 from solver.config import resolve
 from solver.errors import ParameterError
+from solver.params import check
 from solver.validation import runner
 from solver.validation.checks import RunOutput, Target, declare, judge
 
@@ -167,21 +168,52 @@ def test_skipped_checks_are_listed_as_not_run_and_do_not_fail_the_report(stub_ca
         runner.without(checks, ["nope"])
 
 
-def test_reuse_takes_finished_runs_of_the_same_setup_and_remakes_the_rest(stub_case, tmp_path):
+def table_values(case, overrides, ranks=1):
+    """The stub case's parameters (its table, defaults and overrides): it has no physics to resolve."""
+    return dict(check(get_case(case), overrides))
+
+
+def test_reuse_takes_finished_runs_of_the_same_setup_and_remakes_the_rest(stub_case, tmp_path,
+                                                                           monkeypatch):
+    monkeypatch.setattr(runner, "resolved_parameters", table_values)
     first, again = [], []
     checks = runner.selected_checks([stub_case])
     runner.validate(checks, tmp_path, runner=fake_runner(first), say=lambda line: None)
     for folder in (tmp_path / "runs").iterdir():  # the runs that fake_runner made, as real ones
         if folder.is_dir():
             summary = json.loads((folder / "summary.json").read_text())
+            t_end = summary["figures"]["value"]
+            params = table_values(stub_case, {} if t_end == 1.0 else {"t_end": t_end})
             summary.update(case=stub_case, ranks=1, wall_seconds=1.0, jit_seconds=0.5,
-                           parameters={"t_end": summary["figures"]["value"], "resolution": 8})
+                           parameters=json.loads(json.dumps(params)))
             (folder / "summary.json").write_text(json.dumps(summary))
     rows = runner.validate(checks, tmp_path, runner=fake_runner(again), say=lambda line: None,
                            reuse=True)
     # the failed run (t_end = 9) is made again; the finished ones are taken as they are
     assert [c[1] for c in again] == [(("t_end", 9.0),)]
     assert {r["check"]: r["passed"] for r in rows}["passes"] is True
+    # a run made before a default changed is not the set-up any more: remade
+    folder = next(f for f in (tmp_path / "runs").iterdir() if f.is_dir() and
+                  json.loads((f / "summary.json").read_text())["parameters"]["t_end"] == 2.0)
+    summary = json.loads((folder / "summary.json").read_text())
+    summary["parameters"]["resolution"] = 9  # the case's default is 8 today
+    (folder / "summary.json").write_text(json.dumps(summary))
+    later = []
+    runner.validate(checks, tmp_path, runner=fake_runner(later), say=lambda line: None, reuse=True)
+    assert (("t_end", 2.0),) in [c[1] for c in later]
+
+
+def test_skipping_a_check_keeps_the_other_runs_folders(stub_case, tmp_path):
+    """The run folders are named from the selection before the skips, so --skip with --reuse
+    finds the runs that a full validation made."""
+    every, some = [], []
+    selection = runner.selected_checks([stub_case])
+    runner.validate(selection, tmp_path / "all", runner=fake_runner(every), say=lambda line: None)
+    checks, skipped = runner.without(selection, ["passes"])
+    runner.validate(checks, tmp_path / "some", runner=fake_runner(some), say=lambda line: None,
+                    skipped=skipped, selection=selection)
+    names = {f.name for f in (tmp_path / "all" / "runs").iterdir() if f.is_dir()}
+    assert {f.name for f in (tmp_path / "some" / "runs").iterdir() if f.is_dir()} <= names
 
 
 def test_quick_selects_the_quick_checks(stub_case):
