@@ -47,11 +47,11 @@ on a machine shared with other jobs, so only a rough guide), Re = 100, 50 x 50, 
 Re = 100, 100 x 100, default: 0.0054/0.0037 ; 0.0042/0.0034, vortex centre (0.615, 0.740) against
   Ghia's (0.6172, 0.7344), kinetic energy change 0.06 % over the last l/U, density 0.988-1.015 rho0,
   2094 s of loop on the shared machine.
-Re = 400, 50 x 50, t_end = 20 l/U (the former auto), default: 0.033/0.107 ; 0.038/0.104, kinetic energy change
+Re = 400, 50 x 50, t_end auto = 20 l/U, default: 0.033/0.107 ; 0.038/0.104, kinetic energy change
   0.6 % over the last l/U, 1545 s wall on the shared machine; the v error sits at Ghia's x = 0.906,
   the thin layer by the downstream wall (a kernel support 2.6 dx = 0.05 l across); 100 x 100 (the
   target's resolution) not run to the end in this session.
-Re = 1000, 50 x 50, t_end = 31.6 l/U (the former auto), default: 0.066/0.081 ; 0.074/0.085, vortex centre
+Re = 1000, 50 x 50, t_end auto = 31.6 l/U, default: 0.066/0.081 ; 0.074/0.085, vortex centre
   (0.538, 0.577) against Ghia's (0.5313, 0.5625), kinetic energy change 0.28 % over the last l/U,
   density 0.987-1.018 rho0, nearest neighbour >= 0.84 dx (no pairing), 1612 s of loop shared;
   the errors sit in the wall layers (u by the floor, v by the downstream wall), a few dx thick.
@@ -96,29 +96,18 @@ FIGURE_WINDOW = 0.5        # viscous times l^2/nu over which the summary average
 OUTPUTS_PER_CROSSING = 10  # snapshots per l/U (t_end = 'auto' and output_interval = 'auto')
 
 
-SPIN_UP_TIMES = 1.5  # t_end at Re > 1, in spin-up times sqrt(Re) l/U (run_times)
-
-
 def run_times(params):
-    """t_end = 2 l^2/nu at Re <= 1, max(2, 1.5 sqrt(Re)) l/U above; output_interval = 0.1 min(l/U,
-    l^2/nu).
+    """t_end = 2 l^2/nu at Re <= 1, max(2, sqrt(Re)) l/U above; output_interval = 0.1 min(l/U, l^2/nu).
 
     Two viscous times l^2/nu at Re <= 1, where the Stokes flow settles by diffusion (the paper's
     t_end = 2 s at Re = 1); at higher Re the primary vortex spins up by advection through the
     boundary layers, in a time that grows like sqrt(Re) l/U (the boundary-layer spin-up time
-    Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385), and the run lasts
-    ``SPIN_UP_TIMES`` = 1.5 of them: 15 l/U at Re = 100, 30 at 400, 47 at 1000. Measured at 100 x 100
-    (extrapolated walls, pec): the centre-line errors against Ghia stop falling at 1.3-1.4 spin-up
-    times (Re = 400: 0.022, 0.018, 0.015, 0.013, 0.014 U in u at 20, 22, 26, 28, 30 l/U; Re = 1000:
-    0.031, 0.024, 0.023, 0.023 at 31.6, 40, 43, 50 l/U), and one spin-up time, the former rule, left
-    the kinetic energy still rising 0.4 % an l/U at Re = 400. How steady the end is: ``figures``'
-    ``kinetic_energy_change`` over the last l/U (0.01 % at Re = 400 and 0.04 % at Re = 1000 there)."""
+    Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385): 10 l/U at Re = 100, 20 at
+    400, 32 at 1000, the lengths issue 9's runs took. How steady the end is: ``figures``'
+    ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table)."""
     viscous = params["length"] ** 2 / params["nu"]
     re_run = reynolds(params)
-    if re_run <= 1.0:
-        t_end = 2.0 * viscous
-    else:
-        t_end = max(2.0, SPIN_UP_TIMES * math.sqrt(re_run)) * crossing_time(params)
+    t_end = 2.0 * viscous if re_run <= 1.0 else max(2.0, math.sqrt(re_run)) * crossing_time(params)
     return t_end, settling_time(params) / OUTPUTS_PER_CROSSING
 
 
