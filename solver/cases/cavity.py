@@ -104,7 +104,15 @@ def run_times(params):
     boundary layers, in a time that grows like sqrt(Re) l/U (the boundary-layer spin-up time
     Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385): 10 l/U at Re = 100, 20 at
     400, 32 at 1000, the lengths issue 9's runs took. How steady the end is: ``figures``'
-    ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table)."""
+    ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table).
+
+    One spin-up time is short at Re >= 400 (measured at 100 x 100 with the extrapolated wall
+    pressure): the centre-line errors against Ghia stop falling only at 1.3-1.4 of them (Re = 400:
+    u 0.022 U at 20 l/U, 0.013-0.014 from 28 l/U, and the kinetic energy change over the last l/U
+    0.39 % at 20, 0.01 % at 30; Re = 1000: 0.031 at 31.6 l/U, 0.023 from 43 l/U). The rule stays
+    at one because the default dynamic boundary drifts at the lid's corners for as long as the run
+    lasts: at Re = 100, 100 x 100 a run to 15 l/U stops at 13.0 l/U (a lid-corner wall particle at
+    0.80 rho0), where 10 l/U completes. A longer rule waits for a wall model that does not drift."""
     viscous = params["length"] ** 2 / params["nu"]
     re_run = reynolds(params)
     t_end = 2.0 * viscous if re_run <= 1.0 else max(2.0, math.sqrt(re_run)) * crossing_time(params)
