@@ -64,7 +64,8 @@ def register_validate(sub):
     val.add_argument("--skip", action="extend", nargs="+", default=[], metavar="NAME",
                      help="leave these checks out of the runs; the report lists them as not run")
     val.add_argument("--reuse", action="store_true",
-                     help="reuse the finished runs of the same set-ups already in --out/runs")
+                     help="reuse the finished runs already in --out/runs whose every parameter "
+                          "equals the set-up as it resolves today (others are remade)")
     val.add_argument("--ranks", type=int, default=1,
                      help="MPI ranks of each run whose check does not fix its own (default 1)")
     val.add_argument("--list", action="store_true", help="list the selected checks, run nothing")
