@@ -75,6 +75,14 @@ def dwdr_over_r(kernel, q):
 
 
 @njit(cache=True, inline="always")
+def gradient_factor(kernel, s, inv_h, r2):
+    """F_ab = (1/r) dW/dr at r^2 = ``r2`` with h = 1/``inv_h``, so that grad_a W_ab = F_ab r_ab:
+    s/h^(d+2) times ``dwdr_over_r``. Every pair pass takes it from here, so the force pass can use
+    the factor that the pre-pass kept for the same pair (prepass.py) and get the same bits."""
+    return s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
+
+
+@njit(cache=True, inline="always")
 def w_q(kernel, q):
     """W in units of s/h^d as a function of q = r/h (no division), zero for q >= 2."""
     if q >= 2.0:

@@ -8,7 +8,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from solver.kernels import dwdr_over_r
+from solver.kernels import gradient_factor
 from solver.physics import density_diffusion
 from solver.physics import renormalisation as renormalisation_terms
 from solver.rates import PAIR_MATH, constant
@@ -82,7 +82,7 @@ def renormalisation_pass(kernel, repulsive, with_gradient, const_h, keep_f=False
                     if keep_f:
                         pair_f[k] = 0.0
                     continue
-                f = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
+                f = gradient_factor(kernel, s, inv_h, r2)
                 if keep_f:
                     pair_f[k] = f
                 gx = f * dx

@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-from solver.kernels import dwdr_over_r, w, w_q
+from solver.kernels import gradient_factor, w, w_q
 from solver.physics import density_diffusion, shifting
 from solver.physics import renormalisation as renormalisation_terms
 from solver.physics.continuity import pair_rate, renormalised_coefficient
@@ -82,7 +82,7 @@ def shift_density_change(x, rho, m, h, kind, order, hstart, hnbr, dr, kernel, s,
             if r2 >= rs * rs or r2 == 0.0:
                 continue
             inv_h = 1.0 / hij
-            f = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
+            f = gradient_factor(kernel, s, inv_h, r2)
             gx = f * dx
             gy = f * dy
             lag, div = shifting.ale_pair(dr[i, 0], dr[i, 1], dr[j, 0], dr[j, 1], rho[i], rho[j],
@@ -234,13 +234,13 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                     if not cached_f and (r2 >= rs * rs or r2 == 0.0):
                         continue
                     inv_h = 1.0 / hij
-                qij = 0.0
+                if not cached_f:
+                    f = gradient_factor(kernel, s, inv_h, r2)
+                qij = 0.0  # q and s/h^2 for the shifting sums only
                 sh2 = 0.0
-                if with_shift or not cached_f:
+                if with_shift:
                     qij = r2 ** 0.5 * inv_h
                     sh2 = s * inv_h * inv_h
-                if not cached_f:
-                    f = sh2 * inv_h * inv_h * dwdr_over_r(kernel, qij)
                 gx = f * dx  # grad_i W_ij; grad_j W_ji = -(gx, gy)
                 gy = f * dy
                 inv_r2 = 1.0 / fused(0.01 * hij, hij, r2)  # as the loop with run-time h fused it

@@ -12,7 +12,7 @@ the fluid rows with v + dv, dv = KICK dt a^b (``Transport.advect``).
 import numpy as np
 from numba import njit
 
-from solver.kernels import dwdr_over_r
+from solver.kernels import gradient_factor
 from solver.physics import transport_velocity as tv
 from solver.rates import PAIR_MATH
 
@@ -48,7 +48,7 @@ def accelerations(x, v, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, 
             if r2 >= rs * rs or r2 == 0.0:
                 continue
             inv_h = 1.0 / hij
-            f = s * inv_h * inv_h * inv_h * inv_h * dwdr_over_r(kernel, r2 ** 0.5 * inv_h)
+            f = gradient_factor(kernel, s, inv_h, r2)
             gx = f * dx
             gy = f * dy
             vol_j = m[j] / rho[j]
