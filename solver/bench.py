@@ -7,7 +7,8 @@ per second and peak memory per particle (numpy allocations traced by tracemalloc
 loop), and the loop's time per phase (solver/phases.py) with the time outside the pair passes per
 step and a rebuild in force evaluations; the same with the new default numerics (``NEW_NUMERICS``);
 then a small run (the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against both and against
-the same set-up at the bench's resolution (only the size differs); then the
+the same set-up at the bench's resolution (only the size differs), and the same small run with the
+first bench's kernel and numerics against the first bench (like against like); then the
 fixed cost per step, fitted over the small run's set-up at a few sizes (``fixed_cost``).
 
 ``re100_bench`` (`python -m solver.bench re100`): that small run as a user runs it, to t = 10 l/U
@@ -147,6 +148,13 @@ def main(steps=100, resolution=200):
     print(f"  the same set-up at resolution {resolution} ({big['particles']} particles, "
           f"{big['steps']} steps): {big['particle_steps_per_second'] / 1e6:.3f} M particle-steps per "
           f"second; the small run is at {r['particle_steps_per_second'] / big['particle_steps_per_second']:.0%} of it")
+    # the small run with the first bench's kernel and numerics: like against like, as the issue
+    # measured its small run (its numerics were every case's default then)
+    like = measure(SMALL_RESOLUTION, SMALL_STEPS, trace_memory=False, **{**SMALL, **ISSUE_NUMERICS})
+    print(f"  the same small run with the first bench's kernel and numerics: "
+          f"{like['particle_steps_per_second'] / 1e6:.3f} M particle-steps per second, "
+          f"{like['particle_steps_per_second'] / rates[0]:.0%} of the first bench "
+          f"(integrator {like['integrator']})")
     intercept, slope, points = fixed_cost()
     print(f"fixed cost per step         at most {points[0][1] * 1e3:.3f} ms: a whole step of the small run's "
           f"set-up at {points[0][0]} particles (resolution {FIXED_RESOLUTIONS[0]}; rebuilds and output "
