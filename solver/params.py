@@ -162,6 +162,12 @@ TABLE: tuple[Param, ...] = (
           "wall particles drift without end (0.85 rho0 by 10 l/U at Re = 100; at Re = 400, 100 x "
           "100, 0.80 rho0 and unstable at 14.3 l/U); on, the run goes on, but the corner's suction "
           "is lost: Ghia errors at Re = 100, 100 x 100, 0.036 / 0.009 against 0.004 / 0.003"),
+    Param("wall_diffusion", bool, True, "",
+          "the density diffusion also over fluid-wall pairs of the dynamic boundary, on both rows "
+          "(Molteni's flux; DualSPHysics' DensityDT = 3 on the fluid side): the wall particles' "
+          "density follows their fluid neighbours' instead of drifting without end at the "
+          "cavity's lid corners (0.95-1.04 rho0 at Re = 100, 50 x 50, 4-15 l/U, against 0.83 "
+          "rho0 by 15 l/U off)"),
     Param("shifting", float, 1.0, "1",
           "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C), or C "
           "with shifting_form = delta_plus; 0: off", 0.0, 1e5),
@@ -181,8 +187,8 @@ TABLE: tuple[Param, ...] = (
           choices=("plain", "renormalised")),
     Param("density_diffusion", str, "antuono", "",
           "delta-SPH density diffusion in the continuity equation: none, molteni (Molteni & "
-          "Colagrossi 2009) or antuono (Antuono et al. 2010, renormalised gradients); fluid-fluid "
-          "pairs only (Fourtakas et al. 2019)", choices=("none", "molteni", "antuono")),
+          "Colagrossi 2009) or antuono (Antuono et al. 2010, renormalised gradients), over "
+          "fluid-fluid pairs (Fourtakas et al. 2019) and fluid-wall ones with wall_diffusion", choices=("none", "molteni", "antuono")),
     Param("delta", float, 0.1, "1",
           "density-diffusion coefficient delta (D = delta h c0 sum psi . grad W V; typically 0.1)",
           0.0, 1.0),

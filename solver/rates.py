@@ -95,7 +95,7 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
            kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
            repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, with_shift, vol0, shift_grad,
            diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None,
-           pair_f=None):
+           pair_f=None, wall_diffusion=False):
     """Accelerations and density rates of every row, visiting each pair once (half lists).
 
     ``diffusion``: density_diffusion.NONE | MOLTENI | ANTUONO, with ``diff_coeff`` = delta c0;
@@ -105,6 +105,9 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     W(dx)); ``shift_density``: also accumulate grad rho for the shift's density correction.
     ``q``: a (rows, PACKED) work array (allocated here if None). ``pair_f``: the kernel factors
     of the half-list pairs as this evaluation's pre-pass kept them (None: computed here).
+    ``wall_diffusion``: the density diffusion also over fluid-wall pairs, on both rows (Molteni's
+    flux: walls carry no density gradient); only for walls whose density is integrated
+    (Scheme.diffuses_walls).
 
     The pair loop is compiled once per combination of the options that select terms
     (``pair_pass``), so each combination runs branch-free; ``dim`` is not used (2D only).
@@ -114,14 +117,14 @@ def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                        support, nu, rho0, c0, alpha, laminar, artificial, repulsive, rep_d, rep_r0,
                        fx, fy, out_acc, out_drho, vol0, shift_grad, diffusion, diff_coeff, renorm,
                        shift_form, dx0, with_shift and shift_density, renormalised, q,
-                       pair_f)(with_shift)
+                       pair_f, wall_diffusion)(with_shift)
 
 
 def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
                 kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
                 repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad,
                 diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None,
-                pair_f=None):
+                pair_f=None, wall_diffusion=False):
     """``forces`` bound to its rows and options: returns ``call(with_shift)``, which runs the pass
     (with the shifting sums, and ``shift_density``'s, when ``with_shift``). The arrays are read
     when called, so a binding holds while the rows' arrays are only updated in place (between
@@ -131,7 +134,7 @@ def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     const_h = bool(constant(h))
     cached_f = pair_f is not None
     options = (kernel, const_h, bool(laminar), bool(artificial), bool(repulsive), int(diffusion),
-               bool(renormalised), cached_f)
+               bool(renormalised), cached_f, bool(wall_diffusion) and int(diffusion) != 0)
     plain = pair_pass(*options, False, int(shift_form), False)
     shifted = pair_pass(*options, True, int(shift_form), bool(shift_density))
     args = (x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
@@ -155,7 +158,7 @@ def constant(h):
 
 @lru_cache(maxsize=None)
 def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renormalised, cached_f,
-              with_shift, shift_form, shift_density):
+              wall_diffusion, with_shift, shift_form, shift_density):
     """The fused pair pass for one combination of options, compiled (or loaded from numba's
     cache) on first use only: the options are closure constants, so the compiler drops the
     branches of the terms that are off. Each pair's sums keep the order and the expressions of
@@ -278,9 +281,11 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                         wi, wj = mj, mi
                     dr += wi * pair_rate(1.0, vx, vy, lix, liy)
                     out_drho[j] += wj * pair_rate(1.0, vx, vy, ljx, ljy)
-                    if diffusion != 0 and fluid_i and fluid_j:
+                    if diffusion != 0 and (wall_diffusion or (fluid_i and fluid_j)):
+                        # a fluid-wall pair (wall_diffusion): Molteni's flux alone, the walls
+                        # having no density gradient of their own
                         psi = rounded(density_diffusion.flux(rhoi, rhoj, f))
-                        if diffusion == density_diffusion.ANTUONO:
+                        if diffusion == density_diffusion.ANTUONO and fluid_i and fluid_j:
                             psi += density_diffusion.correction(renorm[i, 3], renorm[i, 4],
                                                                 renorm[j, 3], renorm[j, 4], gx, gy)
                         xd = diff_coeff * hij * psi

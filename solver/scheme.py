@@ -15,7 +15,8 @@ One evaluation of the right-hand side, on owned rows, in this order:
 The terms of the pair pass, each in its own unit of solver/physics/:
   continuity.py (paper eq. 8, or its renormalised form: Randles & Libersky 1996's corrected
   divergence), density_diffusion.py (delta-SPH: Molteni & Colagrossi 2009 or
-  Antuono et al. 2010, fluid-fluid pairs only as Fourtakas et al. 2019), momentum.py (eqs. 9-10),
+  Antuono et al. 2010, over fluid-fluid pairs as Fourtakas et al. 2019 and fluid-dynamic-wall
+  pairs with wall_diffusion), momentum.py (eqs. 9-10),
   viscosity.py (Monaghan 1992 artificial, Morris 1997 laminar), walls.py (repulsive force),
   shifting.py (the sums of the Skillen et al. 2013 or delta+ (Sun et al. 2017) shift).
 After the step (integrator.py): particle shifting, with the first-order velocity (and optionally
@@ -83,6 +84,7 @@ class Scheme:
     renormalised: bool = False               # renormalised continuity equation
     transport: object = None                 # transport_pass.Transport [transport_velocity]
     wall_density_floor: bool = False         # wall rows' density held at or above rho0
+    wall_diffusion: bool = False             # density diffusion over fluid-wall pairs too
 
     @property
     def wall_density_min(self):
@@ -90,6 +92,18 @@ class Scheme:
         rule for its dynamic boundary particles, "to prevent absorption of fluid particles by
         boundaries": a wall in tension pulls fluid onto itself), else none."""
         return self.rho0 if self.wall_density_floor else -np.inf
+
+    @property
+    def diffuses_walls(self):
+        """The density diffusion runs over fluid-wall pairs too, on both rows (``wall_diffusion``):
+        where the walls' density is integrated (the dynamic boundary) and diffusion is on.
+        Continuity alone moves a dynamic wall particle's density, and nothing brings it back:
+        where the flow keeps passing it (the cavity's lid corners) it drifts for as long as the
+        run lasts (0.83 rho0 by 15 l/U at Re = 100, 50 x 50; unstable at 13 l/U at 100 x 100).
+        The pair's flux, antisymmetric as between fluid rows, pulls it toward its fluid
+        neighbours' density (0.95-1.04 rho0 from 4 l/U to 15 l/U on the same run)."""
+        return (self.wall_diffusion and self.diffusion != density_diffusion.NONE
+                and self.walls_evolve and not self.repulsive)
 
     @property
     def extrapolates_walls(self):
@@ -184,7 +198,7 @@ class Scheme:
             self.dx ** self.dim, model.shift_grad,
             self.diffusion, self.delta * self.c0, model.renorm, self.shifting_form, self.dx,
             self.shift_density == SHIFT_DENSITY_GRADIENT, self.renormalised, model.pair_q,
-            model.pair_f)
+            model.pair_f, self.diffuses_walls)
         return BoundPasses(renormalisation, forces)
 
     def _wall_state(self, model):

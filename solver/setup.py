@@ -87,6 +87,7 @@ def build(run, halo=None, particles=None):
         extrapolated_velocity=params["wall_velocity"] == "extrapolated",
         extrapolated_pressure=params["wall_pressure"] == "extrapolated",
         wall_density_floor=params["wall_density_floor"],
+        wall_diffusion=params["wall_diffusion"],
         repulsive=repulsive, repulsive_d=c0 * c0, repulsive_r0=dx,
         body_force=tuple(force), cfl=params["cfl"],
         shifting=params["shifting"],

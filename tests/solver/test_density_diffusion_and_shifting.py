@@ -36,10 +36,10 @@ def lattice_moment(kernel, h, dx):
     return sum(dx * dx * xb[0] * grad_ref(kernel, [0.0, 0.0], xb, h)[0] for xb in b)
 
 
-def diffusion_only(s, kernel, form, delta=DELTA):
+def diffusion_only(s, kernel, form, delta=DELTA, wall_diffusion=False):
     """The density-diffusion part of d rho/dt (the state at rest: continuity adds exactly 0)."""
     assert not s.v.any()
-    _, drho, _ = s.forces(kernel, diffusion=form, delta=delta)
+    _, drho, _ = s.forces(kernel, diffusion=form, delta=delta, wall_diffusion=wall_diffusion)
     return drho
 
 
@@ -148,9 +148,9 @@ def test_antuono_vanishes_for_linear_and_quadratic_fields(name):
 
 
 def test_diffusion_skips_fluid_wall_pairs():
-    """Fourtakas et al. (2019)'s fluid-fluid-only treatment: a wall particle denser than the fluid
-    next to it exchanges no density with it by diffusion (both rates exactly 0), while the same
-    pair of fluid particles does."""
+    """Fourtakas et al. (2019)'s fluid-fluid-only treatment (``wall_diffusion`` off): a wall
+    particle denser than the fluid next to it exchanges no density with it by diffusion (both
+    rates exactly 0), while the same pair of fluid particles does."""
     kernel, hdx = KERNELS["wendland_c2"]
     for form in (MOLTENI, ANTUONO):
         s = State(np.array([[0.0, 0.1], [0.0, 0.0]]), kind=[FLUID, WALL], h=hdx * 0.1)
@@ -160,6 +160,46 @@ def test_diffusion_skips_fluid_wall_pairs():
         s.rho[:] = [1000.0, 1010.0]
         d = diffusion_only(s, kernel, MOLTENI)
         assert d[0] > 0.0 > d[1]
+
+
+@pytest.mark.parametrize("form", [MOLTENI, ANTUONO])
+def test_wall_diffusion_exchanges_density_with_the_wall_by_moltenis_flux(form):
+    """With ``wall_diffusion`` a fluid-wall pair exchanges density as a pair of fluid particles
+    does under Molteni's flux (the wall has no renormalised gradient, so Antuono's correction is
+    left out for it), on both rows, and sum_a V_a D_a over fluid and wall rows stays 0: the
+    wall particle denser than the fluid loses what the fluid gains, volume for volume."""
+    kernel, hdx = KERNELS["wendland_c2"]
+    x = np.array([[0.0, 0.1], [0.0, 0.0]])
+    s = State(x, kind=[FLUID, WALL], h=hdx * 0.1)
+    s.rho[:] = [1000.0, 1010.0]
+    d = diffusion_only(s, kernel, form, wall_diffusion=True)
+    assert d[0] > 0.0 > d[1]
+    fluid_pair = State(x, h=hdx * 0.1)
+    fluid_pair.rho[:] = [1000.0, 1010.0]
+    np.testing.assert_array_equal(d, diffusion_only(fluid_pair, kernel, MOLTENI))
+    vd = s.m / s.rho * d
+    assert abs(vd.sum()) < 1e-13 * np.abs(vd).sum()
+
+
+def test_wall_diffusion_leaves_fluid_pairs_and_wall_pairs_as_they_were():
+    """On a perturbed lattice with a wall row along its bottom: with ``wall_diffusion`` the rows
+    with no fluid-wall pair get exactly the rates they get without it (wall-wall pairs still add
+    nothing), and the conservation holds over fluid and wall rows together."""
+    kernel, hdx = KERNELS["cubic_spline"]
+    x, rng = perturbed_lattice(13)
+    kind = np.where(x[:, 1] < 0.15, WALL, FLUID)
+    s = State(x, kind=kind, h=hdx * 0.1)
+    s.rho[:] = rng.uniform(990.0, 1010.0, len(x))
+    off = diffusion_only(s, kernel, ANTUONO)
+    on = diffusion_only(s, kernel, ANTUONO, wall_diffusion=True)
+    r = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(-1))
+    near_wall = ((r < SUPPORT * s.h[0]) & (kind[None, :] == WALL)).any(axis=1)
+    near_fluid = ((r < SUPPORT * s.h[0]) & (kind[None, :] == FLUID)).any(axis=1)
+    far = (kind == FLUID) & ~near_wall
+    np.testing.assert_array_equal(on[far], off[far])
+    assert np.all(off[kind == WALL] == 0.0) and np.all(on[(kind == WALL) & near_fluid] != 0.0)
+    vd = s.m / s.rho * on
+    assert abs(vd.sum()) < 1e-13 * np.abs(vd).sum()
 
 
 # --- renormalisation and the renormalised continuity ----------------------------------------------

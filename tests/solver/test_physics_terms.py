@@ -68,7 +68,8 @@ class State:
 
     def forces(self, kernel, nu=0.0, alpha=0.0, laminar=False, artificial=False, repulsive=False,
                rep_d=0.0, rep_r0=1.0, body=(0.0, 0.0), with_shift=False, p=None, diffusion=0,
-               delta=0.0, shift_form=0, shift_density=False, renormalised=False):
+               delta=0.0, shift_form=0, shift_density=False, renormalised=False,
+               wall_diffusion=False):
         """rates.forces on this state; with Antuono's diffusion or the renormalised continuity
         (``diffusion`` = 2, ``renormalised``) the pre-pass prepass.renormalisation runs first
         (its output is kept in ``self.renorm``)."""
@@ -91,7 +92,8 @@ class State:
                      hnbr, n, kernel, norm(kernel, 2), 2, SUPPORT, nu, self.rho0, self.c0, alpha,
                      laminar, artificial, repulsive, rep_d, rep_r0, body[0], body[1], acc, drho,
                      with_shift, self.dx ** 2, grad, diffusion, delta * self.c0, self.renorm,
-                     shift_form, self.dx, shift_density, renormalised)
+                     shift_form, self.dx, shift_density, renormalised,
+                     wall_diffusion=wall_diffusion)
         return acc, drho, grad
 
 

@@ -58,3 +58,17 @@ def test_without_the_prepass_over_the_same_pairs_the_force_pass_computes_its_fac
     model = build(resolve("cavity", {"resolution": 12, **overrides}))
     assert not model.scheme.keeps_pair_factors and model.pair_f is None
     assert np.isfinite(model.evaluate()).all()
+
+
+@pytest.mark.parametrize("overrides, diffuses", [
+    ({}, True),
+    ({"wall_diffusion": False}, False),
+    ({"density_diffusion": "none"}, False),
+    ({"density_diffusion": "molteni"}, True),
+    ({"wall_pressure": "extrapolated"}, False),  # each evaluation sets the walls' density
+    ({"boundary": "repulsive"}, False),          # repulsive walls carry no density
+])
+def test_the_diffusion_reaches_dynamic_walls_only(overrides, diffuses):
+    """``wall_diffusion`` acts where a wall row's density is integrated: the dynamic boundary with
+    a density diffusion on."""
+    assert build(resolve("cavity", {"resolution": 8, **overrides})).scheme.diffuses_walls is diffuses
