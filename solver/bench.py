@@ -288,15 +288,19 @@ def output_bench(resolution=1000, snapshots=20, ranks=2, steps_between=20, out="
 PYSPH_RE100_SECONDS = 280.0  # PySPH 1.0b2's cavity example, Re = 100, 50 x 50, one process (issue 9)
 
 
+RE100_T_END = 10.0  # s: 10 l/U, the length of issue 9's runs (t_end = auto now runs 15 l/U)
+
+
 def re100_bench(out="out/bench-re100"):
-    """The Re = 100 cavity at 50 x 50 to t = 10 l/U (t_end auto) as a user runs it, one process,
-    outputs on: loop time against PySPH's 280 s on this machine, and Ghia's errors."""
+    """The Re = 100 cavity at 50 x 50 to t = 10 l/U as a user runs it, one process, outputs on:
+    loop time against PySPH's 280 s on this machine for the same length, and Ghia's errors."""
     import shutil
     from pathlib import Path
 
     shutil.rmtree(out, ignore_errors=True)
     cmd = [sys.executable, "-m", "wcsph", "run", BENCH_CASE, "--out", out, "--quiet",
-           *[f"--set={k}={v!r}" for k, v in SMALL.items()], f"--set=resolution={SMALL_RESOLUTION}"]
+           *[f"--set={k}={v!r}" for k, v in SMALL.items()], f"--set=resolution={SMALL_RESOLUTION}",
+           f"--set=t_end={RE100_T_END!r}"]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     s = json.loads((Path(out) / "summary.json").read_text())
     loop, f = s["wall_seconds"], s["figures"]

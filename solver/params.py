@@ -151,23 +151,25 @@ TABLE: tuple[Param, ...] = (
           choices=("extrapolated", "prescribed")),
     Param("wall_pressure", str, "continuity", "",
           "wall density: continuity (Crespo et al. 2007's dynamic boundary; its lid-corner "
-          "particles drift without end: the cavity at 100 x 100 stops at 14.3 l/U at Re = 400) or "
-          "extrapolated from the fluid (Adami et al. 2012: the cavity runs to Re = 1000, but with "
+          "particles drift without end unless wall_diffusion: the cavity at 100 x 100 stops at "
+          "14.3 l/U at Re = 400) or extrapolated from the fluid (Adami et al. 2012; with "
           "the density diffusion the fluid's mean density rises 0.2 % in the paper's cavity and the "
           "kinetic energy varies 1.7 % over its last l/U)",
           choices=("continuity", "extrapolated")),
     Param("wall_density_floor", bool, False, "",
           "hold the dynamic wall particles' density at or above rho0 (DualSPHysics' rule for its "
-          "boundary particles: a wall never pulls fluid onto itself). Off, the cavity's lid-corner "
-          "wall particles drift without end (0.85 rho0 by 10 l/U at Re = 100; at Re = 400, 100 x "
-          "100, 0.80 rho0 and unstable at 14.3 l/U); on, the run goes on, but the corner's suction "
-          "is lost: Ghia errors at Re = 100, 100 x 100, 0.036 / 0.009 against 0.004 / 0.003"),
-    Param("wall_diffusion", bool, True, "",
+          "boundary particles: a wall never pulls fluid onto itself). Measured with "
+          "wall_diffusion off, whose lid-corner wall particles drift without end (0.85 rho0 by "
+          "10 l/U at Re = 100): the run goes on, but the corner's suction is lost: Ghia errors at "
+          "Re = 100, 100 x 100, 0.036 / 0.009 against 0.004 / 0.003"),
+    Param("wall_diffusion", bool, False, "",
           "the density diffusion also over fluid-wall pairs of the dynamic boundary, on both rows "
-          "(Molteni's flux; DualSPHysics' DensityDT = 3 on the fluid side): the wall particles' "
-          "density follows their fluid neighbours' instead of drifting without end at the "
-          "cavity's lid corners (0.95-1.04 rho0 at Re = 100, 50 x 50, 4-15 l/U, against 0.83 "
-          "rho0 by 15 l/U off)"),
+          "(Molteni's flux; DualSPHysics' DensityDT = 3 on the fluid side): the lid-corner wall "
+          "particles stop drifting (0.955-0.966 rho0 from 4 to 15 l/U at Re = 100, 50 x 50, "
+          "against 0.874 -> 0.832 off) and the cavity runs to Re = 400 at 100 x 100 for 30 l/U "
+          "(Ghia 0.012 / 0.012), but the walls no longer hold the fluid's mean density at rho0: "
+          "at Re = 1, 80 x 80 it rises 0.11 % and the kinetic energy varies 1.5 % over the last "
+          "l/U (0.24 % off)"),
     Param("shifting", float, 1.0, "1",
           "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C), or C "
           "with shifting_form = delta_plus; 0: off", 0.0, 1e5),
@@ -188,7 +190,8 @@ TABLE: tuple[Param, ...] = (
     Param("density_diffusion", str, "antuono", "",
           "delta-SPH density diffusion in the continuity equation: none, molteni (Molteni & "
           "Colagrossi 2009) or antuono (Antuono et al. 2010, renormalised gradients), over "
-          "fluid-fluid pairs (Fourtakas et al. 2019) and fluid-wall ones with wall_diffusion", choices=("none", "molteni", "antuono")),
+          "fluid-fluid pairs (Fourtakas et al. 2019; fluid-wall ones too with wall_diffusion)",
+          choices=("none", "molteni", "antuono")),
     Param("delta", float, 0.1, "1",
           "density-diffusion coefficient delta (D = delta h c0 sum psi . grad W V; typically 0.1)",
           0.0, 1.0),

@@ -35,14 +35,17 @@ Next to dynamic walls: Fourtakas, Dominguez, Vacondio & Rogers (2019), Comput. F
 hydrostatic density (the Tait inverse of rho0 g z), because with a wall's truncated or dummy support
 the hydrostatic gradient itself drives a spurious flux; DualSPHysics offers it for fluid-fluid pairs
 only (DensityDT = 2) or for fluid-wall pairs too (DensityDT = 3, "full"). Implemented here: the
-fluid-fluid pairs always, and with ``wall_diffusion`` (the default) the pairs of a fluid particle
+fluid-fluid pairs always, and with ``wall_diffusion`` (off by default) the pairs of a fluid particle
 and a dynamic-wall particle too, on both rows, with Molteni's flux alone (a wall row has no
 renormalised gradient). The wall side is what matters: continuity alone moves a dynamic wall
 particle's density and nothing brings it back, so where the flow keeps passing it (the cavity's lid
 corners) it drifts for as long as the run lasts, until the run stops (Scheme.diffuses_walls); the
 flux pulls it toward its fluid neighbours' density, and being antisymmetric it still creates no
 density (sum over fluid and wall rows of V_a D_a = 0). Walls whose density each evaluation sets
-(the extrapolated wall pressure) and repulsive walls take no part. The
+(the extrapolated wall pressure) and repulsive walls take no part. Why it is off: walls whose
+density follows the fluid's no longer hold the fluid's mean density at rho0, as the extrapolated
+wall pressure does not (the paper's cavity at 80 x 80: +0.11 % and a kinetic energy that varies by
+1.2-1.5 % over the last l/U, against -0.03 % and 0.24 % without). The
 renormalised gradient of a fluid particle sums over its fluid and dynamic-wall neighbours, like L
 (the walls complete its support; repulsive-wall particles are left out). No case here has a body force across a wall (the Poiseuille force
 is along the periodic axis), so rho^H is uniform and rho^D diffuses exactly as rho: the hydrostatic

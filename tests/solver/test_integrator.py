@@ -157,10 +157,34 @@ def test_checkpoint_state_round_trips_the_limits():
     assert other.steps == sim.integrator.steps and isinstance(Midpoint(sim.model).state(), dict)
 
 
+@pytest.mark.parametrize("wall_diffusion", [True, False])
+def test_the_wall_diffusion_keeps_the_lid_corner_walls_from_drifting(wall_diffusion):
+    """Re = 100 at 20 x 20 to 8 l/U: off, continuity alone moves the dynamic walls' density, and
+    the lid-corner particles' falls to 0.921 rho0 at 4 l/U and 0.912 at 8 (at 50 x 50 it goes on
+    falling, 0.874 at 4 l/U, 0.832 at 15, and at 100 x 100 the run stops at 13 l/U); with the
+    density diffusion over fluid-wall pairs it stays near the fluid's: 0.981 and 0.972 (at 50 x 50
+    0.955-0.966 from 4 to 15 l/U)."""
+    lowest = {}
+
+    def record(sim):
+        m, n = sim.model, sim.model.n_own
+        lowest[round(sim.time, 6)] = m.p.rho[:n][m.p.kind[:n] != 0].min() / 1000.0
+
+    _, sim = simulation("cavity", 10 ** 7, resolution=20, nu=1e-8, t_end=8.0, output_interval=4.0,
+                        wall_diffusion=wall_diffusion)
+    sim.run(record)
+    at_4, at_8 = lowest[4.0], lowest[8.0]
+    print(f"wall_diffusion={wall_diffusion}: lowest wall density {at_4:.4f} rho0 at 4 l/U, {at_8:.4f} at 8")
+    if wall_diffusion:
+        assert min(at_4, at_8) > 0.96
+    else:
+        assert at_4 < 0.94 and at_8 < at_4
+
+
 @pytest.mark.parametrize("floor", [True, False])
 def test_wall_density_is_held_at_rho0_or_above_with_the_floor(floor):
-    """The moving lid's corner particles go into tension (their continuity has a source that
-    never ends at the corner); with ``wall_density_floor`` a wall row never drops below rho0."""
+    """The moving lid's corner particles go into tension; with ``wall_density_floor`` a wall row
+    never drops below rho0."""
     r, sim = simulation("cavity", 400, resolution=20, nu=2.5e-9, wall_density_floor=floor)
     sim.run(lambda s: None)
     m = sim.model

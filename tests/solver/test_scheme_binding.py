@@ -60,13 +60,16 @@ def test_without_the_prepass_over_the_same_pairs_the_force_pass_computes_its_fac
     assert np.isfinite(model.evaluate()).all()
 
 
+ON = {"wall_diffusion": True}
+
+
 @pytest.mark.parametrize("overrides, diffuses", [
-    ({}, True),
-    ({"wall_diffusion": False}, False),
-    ({"density_diffusion": "none"}, False),
-    ({"density_diffusion": "molteni"}, True),
-    ({"wall_pressure": "extrapolated"}, False),  # each evaluation sets the walls' density
-    ({"boundary": "repulsive"}, False),          # repulsive walls carry no density
+    ({}, False),  # off by default
+    (ON, True),
+    ({**ON, "density_diffusion": "none"}, False),
+    ({**ON, "density_diffusion": "molteni"}, True),
+    ({**ON, "wall_pressure": "extrapolated"}, False),  # each evaluation sets the walls' density
+    ({**ON, "boundary": "repulsive"}, False),          # repulsive walls carry no density
 ])
 def test_the_diffusion_reaches_dynamic_walls_only(overrides, diffuses):
     """``wall_diffusion`` acts where a wall row's density is integrated: the dynamic boundary with
