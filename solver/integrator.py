@@ -29,13 +29,15 @@ from solver.stability import VISCOUS_LIMIT
 
 
 @njit(cache=True, error_model="numpy")
-def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0, wall_min, walls_evolve):
+def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0, wall_min, walls_evolve,
+            fluid_evolves):
     """Save the state at the start of the step in (x0, v0, rho0) and advance half a step; a wall
     row's density is kept at or above ``wall_min`` (Scheme.wall_density_min), and is left alone
-    unless ``walls_evolve`` (Scheme.walls_evolve: otherwise each evaluation sets it)."""
+    unless ``walls_evolve`` (Scheme.walls_evolve: otherwise each evaluation sets it); a fluid
+    row's unless ``fluid_evolves`` (``Midpoint.fluid_evolves``)."""
     for i in range(n):
         rho0[i] = rho[i]
-        if fluid[i] or walls_evolve:
+        if (fluid[i] and fluid_evolves) or (not fluid[i] and walls_evolve):
             rho[i] += half * drho[i]
         if not fluid[i] and rho[i] < wall_min:
             rho[i] = wall_min
@@ -48,11 +50,13 @@ def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0, wall_min, walls_
 
 
 @njit(cache=True, error_model="numpy")
-def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0, wall_min, walls_evolve):
+def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0, wall_min, walls_evolve,
+            fluid_evolves):
     """The full step from the start-of-step state, with the rates at the midpoint; a wall row
-    keeps the midpoint evaluation's density unless ``walls_evolve``."""
+    keeps the midpoint evaluation's density unless ``walls_evolve``, a fluid row unless
+    ``fluid_evolves``."""
     for i in range(n):
-        if fluid[i] or walls_evolve:
+        if (fluid[i] and fluid_evolves) or (not fluid[i] and walls_evolve):
             eps = -drho[i] / rho[i] * dt
             rho[i] = rho0[i] * (2.0 - eps) / (2.0 + eps)
         if not fluid[i] and rho[i] < wall_min:
@@ -79,6 +83,13 @@ class Midpoint:
         self.since_shift = 0.0
         self.midpoint_limits = None  # (max |mu|, max |a|) of the last midpoint evaluation
 
+    @property
+    def fluid_evolves(self):
+        """Fluid rows' density is integrated: always here, summation density included, where the
+        step starts from the start evaluation's summation and the corrector's density estimates
+        the end of the step (the next evaluation sets it again)."""
+        return True
+
     def state(self):
         """What a checkpoint keeps of the integrator (solver/checkpoint.py)."""
         return {"steps": self.steps, "since_shift": self.since_shift}
@@ -90,9 +101,11 @@ class Midpoint:
         """Compile the predictor and corrector (on no rows: the state is left as it is)."""
         m = self.model
         x0, v0, rho0 = np.empty((0, m.p.dim)), np.empty((0, m.p.dim)), np.empty(0)
-        low, evolve = m.scheme.wall_density_min, m.scheme.walls_evolve
-        predict(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve)
-        correct(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve)
+        low, evolve, fluid = m.scheme.wall_density_min, m.scheme.walls_evolve, self.fluid_evolves
+        predict(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve,
+                fluid)
+        correct(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve,
+                fluid)
 
     def step(self, dt_max):
         """Advance one step of at most ``dt_max``; returns the dt taken."""
@@ -138,9 +151,9 @@ class Midpoint:
         t = clock()
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
-        low, evolve = m.scheme.wall_density_min, m.scheme.walls_evolve
+        low, evolve, fluid = m.scheme.wall_density_min, m.scheme.walls_evolve, self.fluid_evolves
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0,
-                low, evolve)
+                low, evolve, fluid)
         transport = m.scheme.transport  # transport velocity: x moves with v~ = v + dt a^b / 2
         if transport is not None:
             transport.advect(p.x, m.fluid, n, 0.5 * dt, dt)
@@ -150,7 +163,7 @@ class Midpoint:
         self.midpoint_limits = m.evaluate(shift_sums=shifting)
         t = clock()
         correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0, low,
-                evolve)
+                evolve, fluid)
         if transport is not None:
             transport.advect(p.x, m.fluid, n, dt, dt)
         self.since_shift += dt
@@ -185,6 +198,15 @@ class LaggedMidpoint(Midpoint):
         super().restore(state)
         limits = state.get("midpoint_limits")
         self.midpoint_limits = None if limits is None else tuple(limits)
+
+    @property
+    def fluid_evolves(self):
+        """Not with summation density: pec's step starts from the last corrector's state, not
+        from an evaluation, so integrating it chained the corrector's continuity densities step
+        after step beside the evaluations' summation, and the state check stopped the paper's
+        cavity at t = 0.042 s (a lid-corner particle at 1.2 rho0 in the chained density). The
+        fluid keeps the midpoint evaluation's summation density instead."""
+        return not self.model.scheme.summation
 
     def step(self, dt_max):
         m = self.model

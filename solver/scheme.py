@@ -101,7 +101,9 @@ class Scheme:
         where the flow keeps passing it (the cavity's lid corners) it drifts for as long as the
         run lasts (0.83 rho0 by 15 l/U at Re = 100, 50 x 50; unstable at 13 l/U at 100 x 100).
         The pair's flux, antisymmetric as between fluid rows, pulls it toward its fluid
-        neighbours' density (0.95-1.04 rho0 from 4 l/U to 15 l/U on the same run)."""
+        neighbours' density (0.95-1.04 rho0 from 4 l/U to 15 l/U on the same run). Off by
+        default: walls whose density follows the fluid's no longer hold the fluid's mean density
+        at rho0 (solver/params.py, physics/density_diffusion.py)."""
         return (self.wall_diffusion and self.diffusion != density_diffusion.NONE
                 and self.walls_evolve and not self.repulsive)
 

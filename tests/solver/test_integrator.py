@@ -102,6 +102,40 @@ def test_pec_keeps_the_extrapolated_walls_in_the_papers_cavity():
     assert 0.98 < rho.min() and rho.max() < 1.02
 
 
+def test_under_pec_the_summation_density_is_the_midpoint_evaluations():
+    """With summation density a fluid row's density is a function of the positions: under pec,
+    whose steps start from the last corrector's state, it is after a step what the midpoint
+    evaluation summed, never a continuity integral (which chained from step to step beside the
+    evaluations' sums and stopped the paper's cavity at t = 0.042 s, a lid-corner particle at
+    1.2 rho0)."""
+    _, sim = simulation("cavity", 12, resolution=16, density="summation", integrator="pec")
+    m = sim.model
+    evaluate, seen = m.evaluate, []
+
+    def recording(*args, **kwargs):
+        out = evaluate(*args, **kwargs)
+        seen.append(m.p.rho[:m.n_own][m.fluid].copy())
+        return out
+
+    m.evaluate = recording
+    sim.run(lambda s: None)
+    np.testing.assert_array_equal(m.p.rho[:m.n_own][m.fluid], seen[-1])
+    assert np.ptp(seen[-1]) > 0.0
+
+
+@pytest.mark.parametrize("integrator", sorted(INTEGRATORS))
+def test_summation_density_runs_the_papers_cavity_with_either_integrator(integrator):
+    """Past t = 0.042 s, where pec stopped while it integrated the summation density: the fluid
+    stays within 0.98-1.02 rho0 (measured to t = 0.3 s: the vortex centre of the midpoint scheme
+    and of pec agree to 0.0005)."""
+    r, sim = simulation("cavity", 0, t_end=0.08, output_interval=0.08, density="summation",
+                        integrator=integrator)
+    sim.run(lambda s: None)
+    assert sim.time == pytest.approx(0.08)
+    rho = sim.model.p.rho[:sim.model.n_own][sim.model.fluid] / r.params["rho0"]
+    assert 0.98 < rho.min() and rho.max() < 1.02
+
+
 def test_the_transport_velocity_keeps_the_midpoint_scheme():
     assert resolve("cavity", {"transport_velocity": True}).params["integrator"] == "midpoint"
 
