@@ -85,6 +85,7 @@ class Scheme:
     transport: object = None                 # transport_pass.Transport [transport_velocity]
     wall_density_floor: bool = False         # wall rows' density held at or above rho0
     wall_diffusion: bool = False             # density diffusion over fluid-wall pairs too
+    wall_relax_rate: float = 0.0             # 1/tau of the walls' relaxation to rho0; 0: off
 
     @property
     def wall_density_min(self):
@@ -106,6 +107,12 @@ class Scheme:
         at rho0 (solver/params.py, physics/density_diffusion.py)."""
         return (self.wall_diffusion and self.diffusion != density_diffusion.NONE
                 and self.walls_evolve and not self.repulsive)
+
+    @property
+    def relaxes_walls(self):
+        """The dynamic walls' density relaxes toward rho0 (``wall_relaxation``, walls.py):
+        where it is integrated and a relaxation time is set."""
+        return self.wall_relax_rate > 0.0 and self.walls_evolve and not self.repulsive
 
     @property
     def extrapolates_walls(self):
@@ -173,6 +180,8 @@ class Scheme:
             halo.refresh(a, n, pending)
             t = timer.lap("halo", t)
         out = passes.forces(shift_sums)
+        if self.relaxes_walls:
+            walls.relax_density(p.rho, model.drho, p.kind, n, self.rho0, self.wall_relax_rate)
         t = timer.lap("forces", t)
         if self.transport is not None:  # transport velocity: its own pair pass (transport_pass.py)
             out = self.transport.evaluate(self, model, out)

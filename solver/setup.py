@@ -63,6 +63,14 @@ def reference_speed(run, c0):
     return u if u > 0.0 else 0.1 * c0
 
 
+def wall_relax_rate(run):
+    """1/tau of ``wall_relaxation`` (physics/walls.py): tau = wall_relaxation L/U with the case's
+    scales; 0 (off) when it is 0 or the case has no velocity scale."""
+    u, length, _ = run.case.scales(run.params)
+    factor = run.params["wall_relaxation"]
+    return float(u) / (factor * float(length)) if factor > 0.0 and u > 0.0 else 0.0
+
+
 def build(run, halo=None, particles=None):
     """The model of the run configuration ``run`` (solver.config.RunConfig).
 
@@ -88,6 +96,7 @@ def build(run, halo=None, particles=None):
         extrapolated_pressure=params["wall_pressure"] == "extrapolated",
         wall_density_floor=params["wall_density_floor"],
         wall_diffusion=params["wall_diffusion"],
+        wall_relax_rate=wall_relax_rate(run),
         repulsive=repulsive, repulsive_d=c0 * c0, repulsive_r0=dx,
         body_force=tuple(force), cfl=params["cfl"],
         shifting=params["shifting"],

@@ -12,6 +12,16 @@ rather than about half a kernel further out.
 Extrapolated wall pressure (Adami et al. 2012, eq. 27, with no body force normal to the walls here):
     P_w = (sum_f P_f W_wf) / (sum_f W_wf),   rho_w = EOS^-1(P_w).
 
+Relaxation of the dynamic walls' density (``wall_relaxation``, off by default; wcsph's own
+regularisation, not from the literature): with tau = wall_relaxation L/U, L and U the case's scales,
+    d rho_w/dt += -(rho_w - rho0) / tau.
+A dynamic wall particle's density is a boundary device with no conservation law of its own, moved
+by continuity alone; where the flow keeps passing it (the cavity's lid corners) it drifts for as
+long as the run lasts, and stops long runs (``relax_density``). The relaxation bounds that drift
+while the wall keeps its memory of rho0, which holds the fluid's mean density at rho0 (walls that
+follow the fluid's density lose it: physics/density_diffusion.py, ``wall_diffusion``); the
+acoustic response to fluid coming nearer (times h/c0) is far faster than tau and stays as it was.
+
 Repulsive boundary (Monaghan 1994; Monaghan & Kos 1999): a row of wall particles acting on fluid
 particles closer than r0 with the central force per unit mass
     f = D ((r0/r)^p1 - (r0/r)^p2) r_ab / r^2,   p1 = 12, p2 = 4, D = c0^2.
@@ -89,3 +99,11 @@ def repulsive_factor(d, r0, r2):
     s2 = r0 * r0 / r2
     s4 = s2 * s2
     return d * (s4 * s4 * s4 - s4) / r2
+
+
+@njit(cache=True)
+def relax_density(rho, drho, kind, n_own, rho0, rate):
+    """Add -(rho_w - rho0) * rate to each owned wall row's density rate (rate = 1/tau)."""
+    for i in range(n_own):
+        if kind[i] != FLUID:
+            drho[i] -= (rho[i] - rho0) * rate

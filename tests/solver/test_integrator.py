@@ -191,28 +191,45 @@ def test_checkpoint_state_round_trips_the_limits():
     assert other.steps == sim.integrator.steps and isinstance(Midpoint(sim.model).state(), dict)
 
 
-@pytest.mark.parametrize("wall_diffusion", [True, False])
-def test_the_wall_diffusion_keeps_the_lid_corner_walls_from_drifting(wall_diffusion):
-    """Re = 100 at 20 x 20 to 8 l/U: off, continuity alone moves the dynamic walls' density, and
-    the lid-corner particles' falls to 0.921 rho0 at 4 l/U and 0.912 at 8 (at 50 x 50 it goes on
-    falling, 0.874 at 4 l/U, 0.832 at 15, and at 100 x 100 the run stops at 13 l/U); with the
-    density diffusion over fluid-wall pairs it stays near the fluid's: 0.981 and 0.972 (at 50 x 50
-    0.955-0.966 from 4 to 15 l/U)."""
+@pytest.mark.parametrize("treatment", ["none", "wall_diffusion", "wall_relaxation"])
+def test_the_lid_corner_walls_drift_unless_a_treatment_holds_them(treatment):
+    """Re = 100 at 20 x 20 to 8 l/U: with neither treatment continuity alone moves the dynamic
+    walls' density, and the lid-corner particles' falls to 0.921 rho0 at 4 l/U and 0.912 at 8 (at
+    50 x 50 it goes on falling, 0.874 at 4 l/U, 0.832 at 15, and at 100 x 100 the run stops at
+    13 l/U). The density diffusion over fluid-wall pairs holds it near the fluid's (0.981 and
+    0.972; at 50 x 50 0.955-0.966 from 4 to 15 l/U); so does the relaxation toward rho0 over
+    l/U (0.977 and 0.961 here; at 50 x 50 0.946-0.956 from 2 to 15 l/U)."""
     lowest = {}
 
     def record(sim):
         m, n = sim.model, sim.model.n_own
         lowest[round(sim.time, 6)] = m.p.rho[:n][m.p.kind[:n] != 0].min() / 1000.0
 
+    options = {"none": {}, "wall_diffusion": {"wall_diffusion": True},
+               "wall_relaxation": {"wall_relaxation": 1.0}}[treatment]
     _, sim = simulation("cavity", 10 ** 7, resolution=20, nu=1e-8, t_end=8.0, output_interval=4.0,
-                        wall_diffusion=wall_diffusion)
+                        **options)
     sim.run(record)
     at_4, at_8 = lowest[4.0], lowest[8.0]
-    print(f"wall_diffusion={wall_diffusion}: lowest wall density {at_4:.4f} rho0 at 4 l/U, {at_8:.4f} at 8")
-    if wall_diffusion:
-        assert min(at_4, at_8) > 0.96
-    else:
+    print(f"{treatment}: lowest wall density {at_4:.4f} rho0 at 4 l/U, {at_8:.4f} at 8")
+    if treatment == "none":
         assert at_4 < 0.94 and at_8 < at_4
+    else:
+        assert min(at_4, at_8) > 0.95
+
+
+def test_the_wall_relaxation_pulls_wall_rows_toward_rho0_over_tau():
+    """d rho_w/dt gains -(rho_w - rho0)/tau on wall rows only; tau = wall_relaxation L/U, so 2 l/U
+    in the paper's cavity (L = 1 mm, U = 1 mm/s) is a rate of 0.5 /s."""
+    from solver.physics.walls import relax_density
+    from solver.setup import wall_relax_rate
+
+    assert wall_relax_rate(resolve("cavity", {"wall_relaxation": 2.0})) == pytest.approx(0.5)
+    assert wall_relax_rate(resolve("cavity", {})) == 0.0
+    rho = np.array([1010.0, 990.0, 1020.0])
+    drho = np.array([1.0, 2.0, 3.0])
+    relax_density(rho, drho, np.array([0, 1, 1], dtype=np.int8), 3, 1000.0, 0.5)
+    np.testing.assert_array_equal(drho, [1.0, 2.0 + 5.0, 3.0 - 10.0])
 
 
 @pytest.mark.parametrize("floor", [True, False])

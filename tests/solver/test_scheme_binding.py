@@ -75,3 +75,13 @@ def test_the_diffusion_reaches_dynamic_walls_only(overrides, diffuses):
     """``wall_diffusion`` acts where a wall row's density is integrated: the dynamic boundary with
     a density diffusion on."""
     assert build(resolve("cavity", {"resolution": 8, **overrides})).scheme.diffuses_walls is diffuses
+
+
+@pytest.mark.parametrize("overrides, relaxes", [
+    ({}, False),  # off by default
+    ({"wall_relaxation": 1.0}, True),
+    ({"wall_relaxation": 1.0, "wall_pressure": "extrapolated"}, False),  # set by each evaluation
+    ({"wall_relaxation": 1.0, "boundary": "repulsive"}, False),
+])
+def test_the_relaxation_reaches_dynamic_walls_only(overrides, relaxes):
+    assert build(resolve("cavity", {"resolution": 8, **overrides})).scheme.relaxes_walls is relaxes
