@@ -174,7 +174,9 @@ TABLE: tuple[Param, ...] = (
           "relax the dynamic wall particles' density toward rho0 over tau = wall_relaxation L/U "
           "(the case's scales; 0: off): d rho_w/dt += -(rho_w - rho0)/tau. At 1 the cavity's "
           "lid-corner walls stop drifting (0.93-1.05 rho0 to 15 l/U at Re = 100, 100 x 100, which "
-          "stops at 13 l/U off) while the fluid's mean density stays at rho0",
+          "stops at 13 l/U off; Re = 400 runs to 30 l/U: Ghia 0.012 / 0.012) while the fluid's "
+          "mean density stays at rho0 (the paper's cavity at 80 x 80: every snapshot within "
+          "0.0029 / 0.0039 of its vortex centre)",
           0.0, _INF),
     Param("shifting", float, 1.0, "1",
           "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C), or C "
