@@ -26,7 +26,7 @@ def model_at(f, diffusion):
     idx = np.searchsorted(ids, m.p.id[:n])
     m.p.x[:n] = x[idx]; m.p.v[:n] = v[idx]; m.p.rho[:n] = rho[idx]
     wall = m.p.kind[:n] != 0
-    m.p.v[:n][wall] = m.p.wall_v[:n][wall]
+    m.p.v[:n][wall] = 0.0  # as in the solver: walls never move (the lid's U is in wall_v, for the viscous term)
     m.rebuild()
     m.evaluate()
     return t, m
