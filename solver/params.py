@@ -158,10 +158,10 @@ TABLE: tuple[Param, ...] = (
           choices=("continuity", "extrapolated")),
     Param("wall_density_floor", bool, False, "",
           "hold the dynamic wall particles' density at or above rho0 (DualSPHysics' rule for its "
-          "boundary particles: a wall never pulls fluid onto itself). Measured with "
-          "wall_diffusion off, whose lid-corner wall particles drift without end (0.85 rho0 by "
-          "10 l/U at Re = 100): the run goes on, but the corner's suction is lost: Ghia errors at "
-          "Re = 100, 100 x 100, 0.036 / 0.009 against 0.004 / 0.003"),
+          "boundary particles: a wall never pulls fluid onto itself). Measured without "
+          "wall_relaxation or wall_diffusion (the lid-corner walls then drift without end: 0.85 "
+          "rho0 by 10 l/U at Re = 100): the run goes on, but the corner's "
+          "suction is lost: Ghia errors at Re = 100, 100 x 100, 0.036 / 0.009 against 0.004 / 0.003"),
     Param("wall_diffusion", bool, False, "",
           "the density diffusion also over fluid-wall pairs of the dynamic boundary, on both rows "
           "(Molteni's flux; DualSPHysics' DensityDT = 3 on the fluid side): the lid-corner wall "

@@ -134,7 +134,7 @@ def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
     const_h = bool(constant(h))
     cached_f = pair_f is not None
     options = (kernel, const_h, bool(laminar), bool(artificial), bool(repulsive), int(diffusion),
-               bool(renormalised), cached_f, bool(wall_diffusion) and int(diffusion) != 0)
+               bool(renormalised), cached_f, bool(wall_diffusion))
     plain = pair_pass(*options, False, int(shift_form), False)
     shifted = pair_pass(*options, True, int(shift_form), bool(shift_density))
     args = (x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,

@@ -106,13 +106,19 @@ class Scheme:
         default: walls whose density follows the fluid's no longer hold the fluid's mean density
         at rho0 (solver/params.py, physics/density_diffusion.py)."""
         return (self.wall_diffusion and self.diffusion != density_diffusion.NONE
-                and self.walls_evolve and not self.repulsive)
+                and self.dynamic_walls)
 
     @property
     def relaxes_walls(self):
         """The dynamic walls' density relaxes toward rho0 (``wall_relaxation``, walls.py):
         where it is integrated and a relaxation time is set."""
-        return self.wall_relax_rate > 0.0 and self.walls_evolve and not self.repulsive
+        return self.wall_relax_rate > 0.0 and self.dynamic_walls
+
+    @property
+    def dynamic_walls(self):
+        """The walls are the dynamic boundary: rows with a density that continuity integrates
+        (neither repulsive nor set by each evaluation from the fluid)."""
+        return self.walls_evolve and not self.repulsive
 
     @property
     def extrapolates_walls(self):
