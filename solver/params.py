@@ -170,13 +170,13 @@ TABLE: tuple[Param, ...] = (
           "(Ghia 0.012 / 0.012), but the walls no longer hold the fluid's mean density at rho0: "
           "at Re = 1, 80 x 80 it rises 0.11 % and the kinetic energy varies 1.5 % over the last "
           "l/U (0.24 % off)"),
-    Param("wall_relaxation", float, 0.0, "1",
+    Param("wall_relaxation", float, 1.0, "1",
           "relax the dynamic wall particles' density toward rho0 over tau = wall_relaxation L/U "
-          "(the case's scales; 0: off): d rho_w/dt += -(rho_w - rho0)/tau. At 1 the cavity's "
-          "lid-corner walls stop drifting (0.93-1.05 rho0 to 15 l/U at Re = 100, 100 x 100, which "
-          "stops at 13 l/U off; Re = 400 runs to 30 l/U: Ghia 0.012 / 0.012) while the fluid's "
-          "mean density stays at rho0 (the paper's cavity at 80 x 80: every snapshot within "
-          "0.0029 / 0.0039 of its vortex centre)",
+          "(the case's scales; 0: off, the plain dynamic boundary): d rho_w/dt += -(rho_w - "
+          "rho0)/tau. At 1 the cavity's lid-corner walls stop drifting (0.93-1.05 rho0 to 15 l/U "
+          "at Re = 100, 100 x 100, which stops at 13 l/U off; Re = 400 runs to 30 l/U: Ghia "
+          "0.012 / 0.012) while the fluid's mean density stays at rho0 (the paper's cavity at "
+          "80 x 80: every snapshot within 0.0029 / 0.0039 of its vortex centre)",
           0.0, _INF),
     Param("shifting", float, 1.0, "1",
           "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C), or C "

@@ -95,28 +95,30 @@ VORTEX_CENTRE_RE1 = {
 RE_MATCH_TOLERANCE = 0.02  # relative distance of Re to a tabulated Re that counts as "the same"
 FIGURE_WINDOW = 0.5        # viscous times l^2/nu over which the summary averages the vortex centre
 OUTPUTS_PER_CROSSING = 10  # snapshots per l/U (t_end = 'auto' and output_interval = 'auto')
+SPIN_UPS = 1.5  # run length at Re > 1, in boundary-layer spin-up times sqrt(Re) l/U (run_times)
 
 
 def run_times(params):
-    """t_end = 2 l^2/nu at Re <= 1, max(2, sqrt(Re)) l/U above; output_interval = 0.1 min(l/U, l^2/nu).
+    """t_end = 2 l^2/nu at Re <= 1, max(2, 1.5 sqrt(Re)) l/U above; output_interval = 0.1 min(l/U,
+    l^2/nu).
 
     Two viscous times l^2/nu at Re <= 1, where the Stokes flow settles by diffusion (the paper's
     t_end = 2 s at Re = 1); at higher Re the primary vortex spins up by advection through the
     boundary layers, in a time that grows like sqrt(Re) l/U (the boundary-layer spin-up time
-    Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385): 10 l/U at Re = 100, 20 at
-    400, 32 at 1000, the lengths issue 9's runs took. How steady the end is: ``figures``'
-    ``kinetic_energy_change`` over the last l/U (measured in the module docstring's table).
-
-    One spin-up time is short at Re >= 400 (measured at 100 x 100 with the extrapolated wall
-    pressure): the centre-line errors against Ghia stop falling only at 1.3-1.4 of them (Re = 400:
-    u 0.022 U at 20 l/U, 0.013-0.014 from 28 l/U, and the kinetic energy change over the last l/U
-    0.39 % at 20, 0.01 % at 30; Re = 1000: 0.031 at 31.6 l/U, 0.023 from 43 l/U). The rule stays
-    at one because the default dynamic boundary drifts at the lid's corners for as long as the run
-    lasts: at Re = 100, 100 x 100 a run to 15 l/U stops at 13.0 l/U (a lid-corner wall particle at
-    0.80 rho0), where 10 l/U completes. A longer rule waits for a wall model that does not drift."""
+    Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385), and the run lasts 1.5 of
+    them: 15 l/U at Re = 100, 30 at 400, 47.4 at 1000. One spin-up time is too short, measured at
+    100 x 100: the centre-line errors against Ghia stop falling only at 1.3-1.4 of them (Re = 400:
+    u 0.021 U at 20 l/U, 0.015 at 24, 0.014 at 26-28, 0.012 at 30; Re = 1000: 0.031 at 31.6 l/U,
+    0.024 at 40, 0.023 from 43 l/U on). How steady the end is: ``figures``'
+    ``kinetic_energy_change`` over the last l/U (0.13 % at Re = 400, 30 l/U; 0.035 % at Re = 1000,
+    47.4 l/U). The rule waited for walls that last the run: the plain dynamic boundary's lid-corner
+    particles drift without end (at Re = 100, 100 x 100 a run to 15 l/U stops at 13.0 l/U, a
+    lid-corner wall particle at 0.80 rho0) until their density relaxes toward rho0
+    (``wall_relaxation``, physics/walls.py)."""
     viscous = params["length"] ** 2 / params["nu"]
     re_run = reynolds(params)
-    t_end = 2.0 * viscous if re_run <= 1.0 else max(2.0, math.sqrt(re_run)) * crossing_time(params)
+    crossings = max(2.0, SPIN_UPS * math.sqrt(re_run))  # l/U
+    t_end = 2.0 * viscous if re_run <= 1.0 else crossings * crossing_time(params)
     return t_end, settling_time(params) / OUTPUTS_PER_CROSSING
 
 

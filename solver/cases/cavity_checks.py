@@ -9,14 +9,9 @@ REFERENCE = "converged solution (tools/cavity_reference; Botella & Peyret 1998 a
 RE1 = "Schreiber & Keller (1983); the paper (0.50, 0.765)"
 _PLOTS = ("cavity_centrelines.png", "cavity_velocity.png")
 # Re = U l / nu with U = 1 mm/s and l = 1 mm (l/U = 1 s): Re = 100, 400, 1000 are nu = 1e-8, 2.5e-9,
-# 1e-9 m^2/s. t_end and the output interval are the case's own rule ('auto': max(2, sqrt(Re)) l/U,
-# i.e. 10, 20 and 31.6 l/U; a snapshot every 0.1 l/U).
-# At Re = 400 and 1000 the runs take Adami et al.'s extrapolated wall pressure: with the default
-# dynamic boundary the lid-corner wall particles drift until the run stops (14.3 and 29.1 l/U at
-# 100 x 100; solver/params.py, wall_pressure).
-HIGH_RE_WALLS = {"wall_pressure": "extrapolated"}
-GHIA_SETUPS = {100: {"nu": 1e-8}, 400: {"nu": 2.5e-9, **HIGH_RE_WALLS},
-               1000: {"nu": 1e-9, **HIGH_RE_WALLS}}
+# 1e-9 m^2/s. t_end and the output interval are the case's own rule ('auto': max(2, 1.5 sqrt(Re))
+# l/U, i.e. 15, 30 and 47.4 l/U; a snapshot every 0.1 l/U). Every check runs the shared defaults.
+GHIA_SETUPS = {100: {"nu": 1e-8}, 400: {"nu": 2.5e-9}, 1000: {"nu": 1e-9}}
 
 
 def centres_after(t0):

@@ -12,7 +12,7 @@ rather than about half a kernel further out.
 Extrapolated wall pressure (Adami et al. 2012, eq. 27, with no body force normal to the walls here):
     P_w = (sum_f P_f W_wf) / (sum_f W_wf),   rho_w = EOS^-1(P_w).
 
-Relaxation of the dynamic walls' density (``wall_relaxation``, off by default; wcsph's own
+Relaxation of the dynamic walls' density (``wall_relaxation``, tau = L/U by default; wcsph's own
 regularisation, not from the literature): with tau = wall_relaxation L/U, L and U the case's scales,
     d rho_w/dt += -(rho_w - rho0) / tau.
 A dynamic wall particle's density is a boundary device with no conservation law of its own, moved

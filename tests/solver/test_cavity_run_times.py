@@ -15,9 +15,10 @@ from solver.particles import FLUID, WALL
 @pytest.mark.parametrize("nu, t_end, interval", [
     (1e-6, 2.0, 0.1),                     # Re = 1: two viscous times (the paper's 2 s)
     (1e-4, 2e-2, 1e-3),                   # Re = 0.01: two viscous times, 20 snapshots
-    (1e-8, 10.0, 0.1),                    # Re = 100: sqrt(Re) l/U
-    (2.5e-9, 20.0, 0.1),                  # Re = 400
-    (1e-9, math.sqrt(1000.0), 0.1),       # Re = 1000
+    (1e-8, 15.0, 0.1),                    # Re = 100: 1.5 sqrt(Re) l/U
+    (2.5e-9, 30.0, 0.1),                  # Re = 400
+    (1e-9, 1.5 * math.sqrt(1000.0), 0.1), # Re = 1000
+    (1e-6 / 1.5, 2.0, 0.1),               # Re = 1.5: at least 2 l/U
 ])
 def test_t_end_follows_re(nu, t_end, interval):
     run = resolve("cavity", {"nu": nu})
@@ -28,7 +29,7 @@ def test_t_end_follows_re(nu, t_end, interval):
 def test_t_end_scales_with_the_crossing_time():
     """Twice the lid speed at the same Re (nu doubled): half the run, half the interval."""
     run = resolve("cavity", {"nu": 2e-8, "lid_velocity": 2e-3})
-    assert run.params["t_end"] == pytest.approx(5.0, rel=1e-12)
+    assert run.params["t_end"] == pytest.approx(7.5, rel=1e-12)
     assert run.params["output_interval"] == pytest.approx(0.05, rel=1e-12)
 
 

@@ -205,8 +205,9 @@ def test_the_lid_corner_walls_drift_unless_a_treatment_holds_them(treatment):
         m, n = sim.model, sim.model.n_own
         lowest[round(sim.time, 6)] = m.p.rho[:n][m.p.kind[:n] != 0].min() / 1000.0
 
-    options = {"none": {}, "wall_diffusion": {"wall_diffusion": True},
-               "wall_relaxation": {"wall_relaxation": 1.0}}[treatment]
+    options = {"none": {"wall_relaxation": 0.0},
+               "wall_diffusion": {"wall_diffusion": True, "wall_relaxation": 0.0},
+               "wall_relaxation": {}}[treatment]  # the default
     _, sim = simulation("cavity", 10 ** 7, resolution=20, nu=1e-8, t_end=8.0, output_interval=4.0,
                         **options)
     sim.run(record)
@@ -225,7 +226,8 @@ def test_the_wall_relaxation_pulls_wall_rows_toward_rho0_over_tau():
     from solver.setup import wall_relax_rate
 
     assert wall_relax_rate(resolve("cavity", {"wall_relaxation": 2.0})) == pytest.approx(0.5)
-    assert wall_relax_rate(resolve("cavity", {})) == 0.0
+    assert wall_relax_rate(resolve("cavity", {})) == pytest.approx(1.0)  # the default: tau = l/U
+    assert wall_relax_rate(resolve("cavity", {"wall_relaxation": 0.0})) == 0.0
     rho = np.array([1010.0, 990.0, 1020.0])
     drho = np.array([1.0, 2.0, 3.0])
     relax_density(rho, drho, np.array([0, 1, 1], dtype=np.int8), 3, 1000.0, 0.5)

@@ -78,8 +78,8 @@ def test_the_diffusion_reaches_dynamic_walls_only(overrides, diffuses):
 
 
 @pytest.mark.parametrize("overrides, relaxes", [
-    ({}, False),  # off by default
-    ({"wall_relaxation": 1.0}, True),
+    ({}, True),  # on by default
+    ({"wall_relaxation": 0.0}, False),
     ({"wall_relaxation": 1.0, "wall_pressure": "extrapolated"}, False),  # set by each evaluation
     ({"wall_relaxation": 1.0, "boundary": "repulsive"}, False),
 ])
