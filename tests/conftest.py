@@ -1,4 +1,8 @@
-"""Shared fixtures: a runner for whole cases into a temporary directory."""
+"""Shared fixtures: a runner for whole cases into a temporary directory, and the session's test
+Slurm; tests marked ``last`` run after all others."""
+import sys
+from pathlib import Path
+
 import pytest
 import xarray as xr
 
@@ -30,3 +34,22 @@ def run(tmp_path):
         return CaseRun(out, result, config)
 
     return _run
+
+
+@pytest.fixture(scope="session")
+def slurm():
+    """One private single-node Slurm (tests/jobs/slurm_cluster.py) for the session, shared by the
+    launcher's and the service's Slurm tests, started by the first that asks: a job of one module
+    may then outlive it (a job over its time limit, checked last)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "jobs"))
+    from slurm_cluster import running_cluster
+
+    with running_cluster() as cluster:
+        yield cluster
+
+
+def pytest_collection_modifyitems(items):
+    """Tests marked ``last`` go after all others, in their order: each checks on something slow
+    that an earlier test started (Slurm's time limit takes 60-90 s to act), so that the wait
+    overlaps the rest of the suite instead of adding to it."""
+    items.sort(key=lambda item: item.get_closest_marker("last") is not None)

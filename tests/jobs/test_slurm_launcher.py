@@ -16,7 +16,6 @@ from jobs.launchers.slurm import (SlurmJob, SlurmLauncher, UnknownJob, batch_scr
 from jobs.queue import JobQueue, outcome
 from jobs.spec import JobSpec
 from jobs.store import Store
-from slurm_cluster import running_cluster
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -108,16 +107,11 @@ def test_the_batch_job_runs_the_local_launchers_command_with_the_settings(store)
 
 # --- on a real single-node Slurm -------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def slurm():
-    with running_cluster() as cluster:
-        yield cluster
-
-
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def overtime(slurm, tmp_path_factory):
     """A job over its 1-minute time limit (Slurm's least), submitted with the module's first Slurm
-    test so that its 60-90 s (slurmctld checks limits every 30 s) overlap the others; checked last."""
+    test so that its 60-90 s (slurmctld checks limits every 30 s) overlap the rest of the suite;
+    checked last (``last``). ``slurm`` is the session's cluster (tests/conftest.py)."""
     store = Store(tmp_path_factory.mktemp("overtime"))
     queue = JobQueue(store, slurm_launcher(time_limit="1"), 1, poll_interval=0.1)
     job = queue.submit(spec(t_end=600))
@@ -185,6 +179,7 @@ def test_a_cancelled_job_is_cancelled_and_leaves_no_process(on_slurm, slurm):
     assert queue.launcher.query(slurm_id).state == "CANCELLED"
 
 
+@pytest.mark.last
 def test_a_job_over_its_time_limit_fails_with_reason_timeout(overtime):
     queue, job_id, submitted = overtime
     wait_for(lambda: queue.store.get(job_id).state.terminal,

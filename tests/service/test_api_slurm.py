@@ -6,7 +6,6 @@ from fake_runs import TEST_RANKS, processes_of, wait_for
 from jobs.launchers.slurm import SlurmLauncher
 from service.app import make_launcher
 from service.settings import Settings
-from slurm_cluster import running_cluster
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -28,12 +27,6 @@ def test_a_slurm_time_limit_that_slurm_would_refuse_is_refused_at_start(monkeypa
     monkeypatch.setenv("WCSPH_SLURM_TIME_LIMIT", "one hour")
     with pytest.raises(ValueError, match="not a Slurm time"):
         Settings()
-
-
-@pytest.fixture(scope="module")
-def slurm():
-    with running_cluster() as cluster:  # SLURM_CONF reaches the services started below
-        yield cluster
 
 
 def body(t_end):
@@ -67,6 +60,7 @@ def test_a_service_restarted_mid_job_finds_its_slurm_jobs_again(slurm, start_ser
         jobs = {j: job_of(client, j) for j in (long, short)}
     assert {j: jobs[j]["scheduler_id"] for j in jobs} == slurm_ids
     assert [line.split()[0] for line in journal.read_text().splitlines()].count("start") == 2
-    names = slurm.run("squeue", "-h", "-t", "all", "-o", "%j").split()
-    assert sorted(names) == sorted(f"wcsph-{j}" for j in (long, short))  # one Slurm job each
+    ours = {f"wcsph-{j}" for j in (long, short)}  # the session's cluster has others' jobs too
+    names = [n for n in slurm.run("squeue", "-h", "-t", "all", "-o", "%j").split() if n in ours]
+    assert sorted(names) == sorted(ours)  # one Slurm job each
     assert not processes_of(long)
