@@ -151,10 +151,10 @@ TABLE: tuple[Param, ...] = (
           choices=("extrapolated", "prescribed")),
     Param("wall_pressure", str, "continuity", "",
           "wall density: continuity (Crespo et al. 2007's dynamic boundary; its lid-corner "
-          "particles drift without end unless wall_relaxation or wall_diffusion: the cavity at "
-          "100 x 100 stops at 14.3 l/U at Re = 400) or extrapolated from the fluid (Adami et al. "
-          "2012; with the density diffusion the fluid's mean density rises 0.2 % in the paper's "
-          "cavity and the kinetic energy varies 1.7 % over its last l/U)",
+          "particles drift without end unless wall_relaxation (on by default) or wall_diffusion: "
+          "the cavity at 100 x 100 stops at 14.3 l/U at Re = 400) or extrapolated from the fluid "
+          "(Adami et al. 2012; with the density diffusion the fluid's mean density rises 0.2 % in "
+          "the paper's cavity and the kinetic energy varies 1.7 % over its last l/U)",
           choices=("continuity", "extrapolated")),
     Param("wall_density_floor", bool, False, "",
           "hold the dynamic wall particles' density at or above rho0 (DualSPHysics' rule for its "

@@ -55,13 +55,24 @@ Re = 1000, 50 x 50, t_end auto = 31.6 l/U, default: 0.066/0.081 ; 0.074/0.085, v
   (0.538, 0.577) against Ghia's (0.5313, 0.5625), kinetic energy change 0.28 % over the last l/U,
   density 0.987-1.018 rho0, nearest neighbour >= 0.84 dx (no pairing), 1612 s of loop shared;
   the errors sit in the wall layers (u by the floor, v by the downstream wall), a few dx thick.
-With wall_pressure = extrapolated (pec; wcsph validate's set-ups at Re >= 400), mean ; last, and
-  the mean against the converged solution: Re = 400, 100 x 100: 0.022/0.018 ; 0.018/0.021, 0.023/0.022;
-  Re = 1000, 100 x 100: 0.031/0.024 ; 0.035/0.025, 0.034/0.042; Re = 1000, 200 x 200: 0.016/0.014 ;
-  0.015/0.018, 0.019/0.025, vortex centre (0.533, 0.568). (The default walls stop at 14.3 / 29.1 l/U.)
+The shared defaults (wall_relaxation = 1, pec, t_end auto; wcsph validate's set-ups, 2 ranks,
+  docs/validation/report.md), mean ; last, and the mean against the converged solution:
+  Re = 100, 50 x 50 (15 l/U): 0.0039/0.0018 ; 0.0085/0.0031, 0.0070/0.0090;
+  Re = 100, 100 x 100: 0.0036/0.0032 ; 0.0066/0.0035, 0.0050/0.0064;
+  Re = 400, 100 x 100 (30 l/U): 0.0121/0.0117 ; 0.0123/0.0124, 0.0128/0.0180, kinetic energy
+  change 0.13 %; Re = 1000, 100 x 100 (47.4 l/U): 0.0186/0.0175 ; 0.0226/0.0166, 0.0217/0.0353, vortex centre
+  (0.530, 0.567), kinetic energy change 0.035 %;
+  Re = 1000, 200 x 200: 0.0094/0.0107 ; 0.0079/0.0102, 0.0136/0.0185, vortex centre (0.5313, 0.5679),
+  kinetic energy change 0.015 %, 5730 s of loop on 2 ranks.
+  Without the relaxation (wall_relaxation = 0, the plain dynamic boundary) the lid-corner walls
+  drift until the run stops: 13.0 l/U at Re = 100, 14.3 / 29.1 l/U at Re = 400 / 1000 (100 x 100).
+  With wall_pressure = extrapolated at the former t_end = sqrt(Re) l/U: Re = 400, 100 x 100:
+  0.022/0.018 ; 0.018/0.021; Re = 1000, 100 x 100: 0.031/0.024 ; 0.035/0.025; Re = 1000, 200 x 200:
+  0.016/0.014 ; 0.015/0.018, vortex centre (0.533, 0.568).
 Re = 1 (the paper's set-up, t_end = 2 s), default: vortex centre of every snapshot after t = 1 s
-within 0.0036 / 0.0050 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.762)), density 0.990-1.009 rho0,
-kinetic energy change over the last l/U 0.25 % (1.3-3.2 % with Skillen A = 1000).
+within 0.0024 / 0.0045 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.763)), within 0.0029 / 0.0039 at
+80 x 80, density 0.990-1.009 rho0, kinetic energy change over the last l/U 0.28 % (0.63 % at
+80 x 80; 1.3-3.2 % with Skillen A = 1000).
 """
 import json
 import math
