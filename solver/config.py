@@ -6,7 +6,7 @@ the particle count and the largest usable rank count) and refuses what the solve
 The CLI and the job layer call it alike, so a job is refused at submission with the solver's own
 message. Pure numpy and the case module: no numba, no mpi4py (the job service imports this).
 
-Sound speed (method.md, Morris et al. 1997): c0^2 >= max(U^2/delta, K nu U/(L_v delta), F L/delta)
+Sound speed (docs/method.md, Morris et al. 1997): c0^2 >= max(U^2/delta, K nu U/(L_v delta), F L/delta)
 with delta = 0.01 (density varies by about 1 %), from the case's velocity U, length L and force F
 scales (``scales``), and the scale K rho nu U / L_v of the largest viscous pressure of the flow
 (``viscous_pressure_scale``: K = 1, L_v = L by default, the textbook reading; a flow with a velocity
@@ -33,16 +33,9 @@ from solver.stability import VISCOUS_LIMIT
 
 DELTA = 0.01           # target relative density variation
 RHO_BAND = (0.8, 1.2)  # a run outside this density band (in rho0) is unstable
-# Neighbour-list skin, in units of h0. The lists are rebuilt when a particle has moved skin/2 =
-# 0.1 h0 (0.13 dx at h = 1.3 dx). Measured on the Re = 100 cavity at 50 x 50 with the default
-# numerics (delta+ shifting every 2 steps, 1,838 steps to t = l/U, one process): one rebuild every
-# 5.9 steps; the largest displacement of one shift was 0.026 dx (median over the shifts 0.013 dx),
-# a quarter of MAX_SHIFT = 0.1 dx, which no shift reached: what uses up the skin is the flow next
-# to the lid (U dt = 0.027 dx a step), not the shifts. The lists and the rebuild were 7 % of the
-# loop; a larger skin lengthens every pair pass more than it saves (600 steps: 0.2 / 0.5 / 0.8 h0
-# gave 91 / 39 / 24 rebuilds, 30,185 / 45,301 / 54,311 half-list pairs, 1.33 / 1.51 / 1.72 s of
-# CPU; the 1,838 steps at 0.2 / 0.4 h0: 310 / 164 rebuilds, 31,067 / 39,796 pairs, 5.03 / 5.31 s
-# of CPU), so the skin stays 0.2 h0.
+# Neighbour-list skin, in units of h0: the lists are rebuilt when a particle has moved skin/2.
+# What uses up the skin is the flow next to the cavity's lid, not the shifts, and a larger skin
+# lengthens every pair pass more than it saves rebuilds (docs/decisions/2026-12-21-neighbour-skin.md).
 SKIN = 0.2
 DIM = 2
 
