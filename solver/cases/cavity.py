@@ -389,10 +389,11 @@ def _since(snaps, times, t0):
 
 def plots(fields, profiles, run):
     """``cavity_centrelines.png`` and ``cavity_velocity.png`` (solver/cases/cavity_plots.py)."""
-    from solver.cases import cavity_plots
+    from solver.cases import cavity_plots  # matplotlib: loaded only by a run that draws
 
-    return {"cavity_centrelines.png": cavity_plots.centrelines(profiles, run.params),
-            "cavity_velocity.png": cavity_plots.velocity(fields, profiles, run.params)}
+    re1 = VORTEX_CENTRE_RE1 if is_re1(run.params) else {}
+    return {"cavity_centrelines.png": cavity_plots.centrelines(profiles, re1),
+            "cavity_velocity.png": cavity_plots.velocity(fields, profiles, run.params, re1)}
 
 
 from solver.cases.cavity_checks import VALIDATION  # noqa: E402,F401  (the checks, kept beside the case)

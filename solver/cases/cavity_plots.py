@@ -10,28 +10,26 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from solver.cases.cavity import VORTEX_CENTRE_RE1, is_re1
 
-
-def reference_centres(profiles, params):
-    """[(label, (x/l, y/l))] of the reference vortex centres that apply at this run's Re."""
-    refs = []
-    if is_re1(params):
-        refs += [(f"{name}, Re=1", xy) for name, xy in VORTEX_CENTRE_RE1.items()]
+def reference_centres(profiles, re1_centres):
+    """[(label, (x/l, y/l))] of the reference vortex centres that apply at this run's Re:
+    ``re1_centres`` ({source: (x/l, y/l)}, empty unless Re matches 1) and Ghia's, if they match."""
+    refs = [(f"{name}, Re=1", xy) for name, xy in re1_centres.items()]
     if "ghia_vortex_centre" in profiles.attrs:
         refs.append((f"Ghia et al. (1982), Re={profiles.attrs['ghia_re']}",
                      tuple(profiles.attrs["ghia_vortex_centre"])))
     return refs
 
 
-def _centre_text(profiles, params):
+def _centre_text(profiles, re1_centres):
     last = profiles.isel(time=-1)
     lines = [f"SPH: ({float(last.vortex_x):.4f}, {float(last.vortex_y):.4f})"]
-    lines += [f"{label}: ({x:.4f}, {y:.4f})" for label, (x, y) in reference_centres(profiles, params)]
+    lines += [f"{label}: ({x:.4f}, {y:.4f})"
+              for label, (x, y) in reference_centres(profiles, re1_centres)]
     return "vortex centre (x/l, y/l)\n" + "\n".join(lines)
 
 
-def centrelines(profiles, params):
+def centrelines(profiles, re1_centres):
     last = profiles.isel(time=-1)
     t = float(last.time)
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 5), constrained_layout=True)
@@ -46,7 +44,7 @@ def centrelines(profiles, params):
         right.plot(profiles.ghia_x, profiles.reference_v, "x", ms=5, label="converged solution")
     left.set(xlabel="u / U (1)", ylabel="y / l (1)", title="u on the vertical centre line x = l/2")
     right.set(xlabel="x / l (1)", ylabel="v / U (1)", title="v on the horizontal centre line y = l/2")
-    left.legend(loc="lower right", title=_centre_text(profiles, params), fontsize=8, title_fontsize=8)
+    left.legend(loc="lower right", title=_centre_text(profiles, re1_centres), fontsize=8, title_fontsize=8)
     right.legend(loc="lower left", fontsize=8)
     for ax in (left, right):
         ax.grid(alpha=0.3)
@@ -54,7 +52,7 @@ def centrelines(profiles, params):
     return fig
 
 
-def velocity(fields, profiles, params):
+def velocity(fields, profiles, params, re1_centres):
     length, lid = params["length"], params["lid_velocity"]
     last = fields.isel(time=-1)
     x, y = last.x.values / length, last.y.values / length
@@ -68,7 +66,7 @@ def velocity(fields, profiles, params):
     centre = profiles.isel(time=-1)
     ax.plot(float(centre.vortex_x), float(centre.vortex_y), "r+", ms=14, mew=2,
             label=f"SPH ({float(centre.vortex_x):.3f}, {float(centre.vortex_y):.3f})")
-    for (label, (xr, yr)), marker in zip(reference_centres(profiles, params), "xsd^v"):
+    for (label, (xr, yr)), marker in zip(reference_centres(profiles, re1_centres), "xsd^v"):
         ax.plot(xr, yr, marker, color="orange", mfc="none", ms=9, label=f"{label} ({xr:.3f}, {yr:.3f})")
     ax.set(xlim=(0, 1), ylim=(0, 1), aspect="equal", xlabel="x / l (1)", ylabel="y / l (1)",
            title=f"Cavity velocity, Re = {profiles.attrs['reynolds']:.4g}, "
