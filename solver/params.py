@@ -129,7 +129,8 @@ TABLE: tuple[Param, ...] = (
     # renormalised continuity (Randles & Libersky 1996), delta+ shifting at C = 1 (Sun et al. 2017;
     # published 0.5-1), Antuono et al. (2010)'s density diffusion at delta = 0.1, c0 by Morris et
     # al.'s criteria (solver/config.py). Chosen on the cavity (Re = 1 and 100 against Ghia et al.)
-    # and the Taylor-Green vortex; every variant measured: solver/cases/cavity.py, taylor_green.py.
+    # and the Taylor-Green vortex. The equations: docs/method.md; every variant measured:
+    # docs/decisions/2026-12-21-default-numerics.md; the wall rows: 2026-12-21-dynamic-walls.md there.
     Param("sound_speed", float, AUTO, "m/s",
           "numerical sound speed c0; auto: the largest of Morris et al. (1997)'s criteria",
           0.0, _INF, True, auto=True),
@@ -150,71 +151,46 @@ TABLE: tuple[Param, ...] = (
           "wall velocity in the viscous term: extrapolated from the fluid or the prescribed one",
           choices=("extrapolated", "prescribed")),
     Param("wall_pressure", str, "continuity", "",
-          "wall density: continuity (Crespo et al. 2007's dynamic boundary; its lid-corner "
-          "particles drift without end unless wall_relaxation (on by default) or wall_diffusion: "
-          "the cavity at 100 x 100 stops at 14.3 l/U at Re = 400) or extrapolated from the fluid "
-          "(Adami et al. 2012; with the density diffusion the fluid's mean density rises 0.2 % in "
-          "the paper's cavity and the kinetic energy varies 1.7 % over its last l/U)",
+          "wall density: continuity (Crespo et al. 2007's dynamic boundary) or extrapolated from "
+          "the fluid (Adami et al. 2012)",
           choices=("continuity", "extrapolated")),
     Param("wall_density_floor", bool, False, "",
-          "hold the dynamic wall particles' density at or above rho0 (DualSPHysics' rule for its "
-          "boundary particles: a wall never pulls fluid onto itself). Measured without "
-          "wall_relaxation or wall_diffusion (the lid-corner walls then drift without end: 0.85 "
-          "rho0 by 10 l/U at Re = 100): the run goes on, but the corner's "
-          "suction is lost: Ghia errors at Re = 100, 100 x 100, 0.036 / 0.009 against 0.004 / 0.003"),
+          "hold the dynamic wall particles' density at or above rho0 (DualSPHysics' rule: a wall "
+          "never pulls fluid onto itself)"),
     Param("wall_diffusion", bool, False, "",
           "the density diffusion also over fluid-wall pairs of the dynamic boundary, on both rows "
-          "(Molteni's flux; DualSPHysics' DensityDT = 3 on the fluid side): the lid-corner wall "
-          "particles stop drifting (0.955-0.966 rho0 from 4 to 15 l/U at Re = 100, 50 x 50, "
-          "against 0.874 -> 0.832 off) and the cavity runs to Re = 400 at 100 x 100 for 30 l/U "
-          "(Ghia 0.012 / 0.012), but the walls no longer hold the fluid's mean density at rho0: "
-          "at Re = 1, 80 x 80 it rises 0.11 % and the kinetic energy varies 1.5 % over the last "
-          "l/U (0.24 % off)"),
+          "(Molteni's flux)"),
     Param("wall_relaxation", float, 1.0, "1",
-          "relax the dynamic wall particles' density toward rho0 over tau = wall_relaxation L/U "
-          "(the case's scales; 0: off, the plain dynamic boundary): d rho_w/dt += -(rho_w - "
-          "rho0)/tau. At 1 the cavity's lid-corner walls stop drifting (0.93-1.05 rho0 to 15 l/U "
-          "at Re = 100, 100 x 100, which stops at 13 l/U off; Re = 400 runs to 30 l/U: Ghia "
-          "0.012 / 0.012) while the fluid's mean density stays at rho0 (the paper's cavity at "
-          "80 x 80: every snapshot within 0.0029 / 0.0039 of its vortex centre)",
+          "relax the dynamic walls' density toward rho0 over tau = wall_relaxation L/U (the case's "
+          "scales); 0: off",
           0.0, _INF),
     Param("shifting", float, 1.0, "1",
-          "particle-shifting coefficient A (Skillen et al. 2013: dr = -A h |v| dt grad C), or C "
-          "with shifting_form = delta_plus; 0: off", 0.0, 1e5),
+          "particle-shifting coefficient: A with shifting_form = skillen, C with delta_plus; 0: off",
+          0.0, 1e5),
     Param("shifting_form", str, "delta_plus", "",
-          "particle shifting: skillen (Skillen et al. 2013, scaled by the local speed) or delta_plus "
-          "(Sun et al. 2017: dr = -C 4 U h dt sum [1 + 0.2 (W/W(dx))^4] V0 grad W, U the reference "
-          "speed; published C = 0.5-1)", choices=("skillen", "delta_plus")),
+          "particle shifting: skillen (Skillen et al. 2013, by the local speed) or delta_plus "
+          "(Sun et al. 2017)", choices=("skillen", "delta_plus")),
     Param("shift_density", str, "none", "",
-          "density after a shift (the velocity is always corrected to first order): none, "
-          "gradient (rho += dr . grad rho) or ale (Sun et al. 2019's ALE continuity over the "
-          "shift, which also undoes the density the particle arrangement lent)",
+          "density after a shift: none, gradient (rho += dr . grad rho) or ale (Sun et al. "
+          "2019's ALE continuity over the shift)",
           choices=("none", "gradient", "ale")),
     Param("continuity_form", str, "renormalised", "",
-          "continuity equation (density = continuity): plain (paper eq. 8) or renormalised "
-          "(d rho_a/dt = rho_a sum_b V_b v_ab . L_a grad W: Randles & Libersky 1996's corrected "
-          "divergence, exact for linear flows on any particle arrangement)",
+          "continuity equation: plain (paper eq. 8) or renormalised (Randles & Libersky 1996's "
+          "corrected divergence)",
           choices=("plain", "renormalised")),
     Param("density_diffusion", str, "antuono", "",
-          "delta-SPH density diffusion in the continuity equation: none, molteni (Molteni & "
-          "Colagrossi 2009) or antuono (Antuono et al. 2010, renormalised gradients), over "
-          "fluid-fluid pairs (Fourtakas et al. 2019; fluid-wall ones too with wall_diffusion)",
+          "delta-SPH density diffusion: none, molteni (Molteni & Colagrossi 2009) or antuono "
+          "(Antuono et al. 2010)",
           choices=("none", "molteni", "antuono")),
     Param("delta", float, 0.1, "1",
           "density-diffusion coefficient delta (D = delta h c0 sum psi . grad W V; typically 0.1)",
           0.0, 1.0),
     Param("transport_velocity", bool, False, "",
-          "transport-velocity formulation (Adami, Hu & Adams 2013): particles move with v + dt a^b / 2, "
-          "a^b the push of a background pressure p_b = rho0 c0^2, and the momentum equation gains "
-          "the extra stress rho v (v~ - v)"),
+          "transport-velocity formulation (Adami, Hu & Adams 2013), background pressure rho0 c0^2"),
     Param("variable_h", bool, False, "", "per-particle h = h0 (rho0/rho)^(1/d) (paper eq. 6)"),
     Param("integrator", str, "auto", "",
-          "second-order integrator: midpoint (predictor-corrector, two force evaluations a step), "
-          "pec (the same with the predictor reusing the last step's midpoint rates: one evaluation "
-          "a step, viscous limit 0.0625 h^2/nu) or auto (pec unless the midpoint's own viscous limit "
-          "binds, cfl h0/c0 >= 0.125 h0^2/nu, where both cost the same: midpoint then; midpoint too "
-          "with boundary = repulsive, with which pec goes unstable, "
-          "and with transport_velocity)",
+          "midpoint (two force evaluations a step), pec (one, half the viscous limit) or auto (the "
+          "cheaper; see docs/method.md)",
           choices=("auto", "midpoint", "pec")),
 )
 

@@ -98,8 +98,8 @@ PARAMS = (
     Param("body_force", float, 2e-3, "m/s^2", "body force per unit mass F along +x on the fluid",
           0.0, None, True),
     Param("cylinder_layout", str, "area", "",
-          "cylinder of lattice points: the shells nearest its area (area), those with r < a "
-          "(radius), or rings of wall particles at r = a - (k + 1/2) dx (rings)",
+          "the cylinder: the lattice shells nearest its area (area), the points r < a (radius) or "
+          "rings at r = a - (k + 1/2) dx",
           choices=("area", "radius", "rings")),
 )
 DEFAULTS = {"t_end": 0.5, "output_interval": 0.025, "resolution": 50}
