@@ -31,48 +31,10 @@ left out, cavity_ghia.MISPRINTS), and ``reference_error_last`` / ``reference_err
 against the converged solution at Ghia's points (Re = 100, 400, 1000; cavity_ghia.py).
 
 Run length: ``t_end`` = 'auto' follows Re (``run_times``). Numerics: the shared defaults of
-solver/params.py. Measured (max |u - u_Ghia| / max |v - v_Ghia| in U from the last snapshot ; from
-the centre lines averaged over the last l/U; cubic spline 1.3 dx, c0 by the shared rule; loop time
-on a machine shared with other jobs, so only a rough guide), Re = 100, 50 x 50, t = 10 l/U:
-  variant                                          Shepard sum            linear fit (used)     loop
-  plain continuity, Skillen A = 1000 (old default) 0.025/0.022; .023/.021 0.025/0.022; .023/.021  94 s
-  renormalised + delta+ C = 1 + antuono (default)  0.007/0.003; .014/.003 0.007/0.003; .006/.003  84 s
-  renormalised + delta+ C = 1 + molteni            0.022/0.004; .012/.003 0.012/0.004; .005/.003  75 s
-  (renormalised continuity with Skillen A = 1000: bad, see taylor_green.py; molteni's last
-  snapshot is not within 1.5 times its mean: its u near the lid swings from snapshot to snapshot.)
-  transport_velocity = true, shifting 0: unstable at t = 0.58 l/U (density 0.79 rho0 at
-  (0.88, 0.84) l); with a full-dt kick (v~ = v + dt a^b) a particle crossed the lid at 0.49 l/U;
-  with the default delta+ shifting: 0.055/0.047 ; 0.050/0.039 at t = 7.9 l/U, then unstable (the
-  lid-corner wall particle's density fell to 0.8 rho0). Not a candidate as implemented here.
-Re = 100, 100 x 100, default: 0.0054/0.0037 ; 0.0042/0.0034, vortex centre (0.615, 0.740) against
-  Ghia's (0.6172, 0.7344), kinetic energy change 0.06 % over the last l/U, density 0.988-1.015 rho0,
-  2094 s of loop on the shared machine.
-Re = 400, 50 x 50, t_end auto = 20 l/U, default: 0.033/0.107 ; 0.038/0.104, kinetic energy change
-  0.6 % over the last l/U, 1545 s wall on the shared machine; the v error sits at Ghia's x = 0.906,
-  the thin layer by the downstream wall (a kernel support 2.6 dx = 0.05 l across); 100 x 100 (the
-  target's resolution) not run to the end in this session.
-Re = 1000, 50 x 50, t_end auto = 31.6 l/U, default: 0.066/0.081 ; 0.074/0.085, vortex centre
-  (0.538, 0.577) against Ghia's (0.5313, 0.5625), kinetic energy change 0.28 % over the last l/U,
-  density 0.987-1.018 rho0, nearest neighbour >= 0.84 dx (no pairing), 1612 s of loop shared;
-  the errors sit in the wall layers (u by the floor, v by the downstream wall), a few dx thick.
-The shared defaults (wall_relaxation = 1, pec, t_end auto; wcsph validate's set-ups, 2 ranks,
-  docs/validation/report.md), mean ; last, and the mean against the converged solution:
-  Re = 100, 50 x 50 (15 l/U): 0.0039/0.0018 ; 0.0085/0.0031, 0.0070/0.0090;
-  Re = 100, 100 x 100: 0.0036/0.0032 ; 0.0066/0.0035, 0.0050/0.0064;
-  Re = 400, 100 x 100 (30 l/U): 0.0121/0.0117 ; 0.0123/0.0124, 0.0128/0.0180, kinetic energy
-  change 0.13 %; Re = 1000, 100 x 100 (47.4 l/U): 0.0186/0.0175 ; 0.0226/0.0166, 0.0217/0.0353, vortex centre
-  (0.530, 0.567), kinetic energy change 0.035 %;
-  Re = 1000, 200 x 200: 0.0094/0.0107 ; 0.0079/0.0102, 0.0136/0.0185, vortex centre (0.5313, 0.5679),
-  kinetic energy change 0.015 %, 5730 s of loop on 2 ranks.
-  Without the relaxation (wall_relaxation = 0, the plain dynamic boundary) the lid-corner walls
-  drift until the run stops: 13.0 l/U at Re = 100, 14.3 / 29.1 l/U at Re = 400 / 1000 (100 x 100).
-  With wall_pressure = extrapolated at the former t_end = sqrt(Re) l/U: Re = 400, 100 x 100:
-  0.022/0.018 ; 0.018/0.021; Re = 1000, 100 x 100: 0.031/0.024 ; 0.035/0.025; Re = 1000, 200 x 200:
-  0.016/0.014 ; 0.015/0.018, vortex centre (0.533, 0.568).
-Re = 1 (the paper's set-up, t_end = 2 s), default: vortex centre of every snapshot after t = 1 s
-within 0.0024 / 0.0045 of (0.50, 0.765) at 40 x 40 (mean (0.501, 0.763)), within 0.0029 / 0.0039 at
-80 x 80, density 0.990-1.009 rho0, kinetic energy change over the last l/U 0.28 % (0.63 % at
-80 x 80; 1.3-3.2 % with Skillen A = 1000).
+solver/params.py (the method: docs/method.md). What they give here, at Re = 1 to 1000 and 40 x 40 to
+200 x 200, and every variant measured to choose them: docs/decisions/2026-12-21-default-numerics.md
+and, for the walls, docs/decisions/2026-12-21-dynamic-walls.md; the validation checks' figures:
+docs/validation/report.md.
 """
 import json
 import math
@@ -153,8 +115,8 @@ def scales(params):
 # singular there). We measured K ~ 3.5 on the cavity at Re = 1, 40 x 40 (c0 = 63 U gave a density
 # range 0.967-1.035 rho0, c0 = 100 U 0.989-1.019), so the sound-speed rule takes K = VISCOUS_K = 2.5
 # over L_v = dx: c0 = 100 U at 40 x 40, growing as sqrt(resolution), as the corner pressure does.
-# (With L_v = l, the textbook reading, c0 = 10 U, and the prototype of method.md saw particles escape
-# through the lid's corners.)
+# (With L_v = l, the textbook reading, c0 = 10 U, and a first prototype saw particles escape through
+# the lid's corners: docs/method.md, the sound speed.)
 VISCOUS_K = 2.5
 
 

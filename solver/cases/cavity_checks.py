@@ -1,6 +1,6 @@
 """The lid-driven cavity's validation checks (`wcsph validate`, solver/validation/checks.py): the
 paper's Re = 1 vortex centre (every snapshot after one viscous time), and Ghia, Ghia & Shin (1982)'s
-centre lines at Re = 100, 400 and 1000 (issue 9's targets), each with the density band."""
+centre lines at Re = 100, 400 and 1000 (wcsph's targets), each with the density band."""
 from solver.cases.cavity_ghia import VORTEX_CENTRE_GHIA
 from solver.validation.checks import Target, declare
 
@@ -34,7 +34,7 @@ def centre_last_crossing(run):
 
 def _density(name, setup, quick=False):
     return declare(name, lambda run: run.summary["density_range"], "fluid density range / rho0 (the run "
-                 "succeeding: no fluid particle left)", (0.97, 1.03), "issue 9", Target("range"),
+                 "succeeding: no fluid particle left)", (0.97, 1.03), "wcsph's target", Target("range"),
                  setup=setup, quick=quick)
 
 

@@ -44,36 +44,10 @@ PARAMS = (
 # the particles line up in chains and the flow breaks down at t ~ 0.1 L/U.
 # Numerics: the shared defaults (solver/params.py: cubic spline, h = 1.3 dx, the renormalised
 # continuity equation, the delta+ shift at C = 1 (Sun et al. 2017) and Antuono et al.'s density
-# diffusion at delta = 0.1), none tuned here; until issue 9 this case used Molteni's diffusion. Measured at 50 x 50, c0 = 10 U
-# (auto), to t = 2 L/U: max-speed error worst over t > 0 / at t = 2 / L1 error at t = 2 (round-off
-# alone moves these by about 0.1 %):
-#   shared defaults (cubic 1.3 dx, plain continuity, no shifting)      93 / 93 / 94 %
-#   Wendland C2 1.5 dx, Skillen shifting A = 1000 (previous default)   10.9 / 7.8 / 4.8 %
-#     + density diffusion molteni / antuono                             13.6 / 13.6 / 6.5; 13.8 / 10.5 / 6.7 %
-#     delta+ C = 1 instead of Skillen                                   2.8 / 1.8 / 4.6 %
-#     delta+ C = 1 + antuono                                            1.9 / 0.7 / 3.1 %
-#       + shift_density gradient / ale                                  2.2 / 0.7 / 3.2; 3.5 / 3.0 / 3.1 %
-#       + continuity_form renormalised                                  1.3 / 1.3 / 1.5 %
-#   cubic 1.3 dx, delta+ C = 1, plain continuity: none / antuono / molteni  1.6 / 0.4 / 1.6; 0.9 / 0.1 / 1.0;
-#                                                                       0.6 / 0.0 / 0.8 %, but molteni
-#     at C = 0.5: 8.2 / 4.7 / 4.8 %, and at 100 x 100 1.8 / 1.8 / 2.6 % (worse: mean pressure -3 Pa)
-#   cubic 1.3 dx, renormalised, delta+ C = 1: none / antuono / molteni   1.0 / 0.6 / 0.6; 0.9 / 0.8 / 0.7;
-#                                                                       0.6 / 0.4 / 0.4 % (molteni: the
-#                                                                       case's default until issue 9)
-#   shared defaults since issue 9 (renormalised, delta+ C = 1, antuono)   0.92 / 0.79 / 0.68 %
-#     molteni with C = 0.5 / shift_density gradient / cfl 0.2           1.2 / 0.2 / 0.3; 0.5 / 0.4 / 0.4;
-#                                                                       0.6 / 0.5 / 0.5 %
-#     Skillen A = 1000 instead of delta+                                26.6 % (the vortex gains energy)
-# The molteni variant at 100 x 100: 0.36 / 0.06 / 0.09 % (observed orders 0.8 / 2.8 / 2.2); PySPH's EDAC
-# scheme gets 1.75 % / 2.0 % at 50 x 50. What limited the plain continuity equation: it is exactly
-# d/dt of sum_b m_b W_ab, so a lattice strained by the divergence-free flow at the stagnation points
-# gains density (Wendland 1.5 dx: mean +1.2 % in the first 0.2 L/U, a mean pressure of 12 Pa, sixty
-# times the dynamic pressure at t = 2 L/U) that shifting never gives back; the energy lost to that
-# compression and the disorder forces of the mean pressure left the Taylor-Green mode 2.9 % low at
-# t = 2 with 2 % rms velocity noise. With the renormalised form the mean pressure stays within
-# 0.5 Pa of 0 and the noise at 0.2-0.4 % rms (0.1 % at 100 x 100); what is left at 50 x 50 is mostly
-# the viscous operator's truncation error at k h = 0.16 (0.4 % too little dissipation on the
-# lattice: +0.4-0.7 % in amplitude by t = 2). See tests/validation/test_taylor_green.py.
+# diffusion at delta = 0.1), none tuned here. The renormalised form is what keeps the strained
+# lattice at the stagnation points from gaining density (the plain form is d/dt of the summation
+# density); every variant measured, and why: docs/decisions/2026-12-21-default-numerics.md.
+# See tests/validation/test_taylor_green.py.
 DEFAULTS = {"t_end": 0.02, "output_interval": 0.001, "resolution": 50, "nu": 1e-6}
 
 
