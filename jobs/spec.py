@@ -7,9 +7,10 @@ so every rejected submission names its offending key in one shape.
 
 The limits bound what a job will cost before it runs (:func:`estimate_cost`): its particles, the grid
 points of ``fields.nc``, its time steps (t_end over the time-step estimate), and its output bytes
-(snapshots times particles and grid points). The time-step estimate is the smaller of the acoustic
-and viscous limits of ``solver/scheme.py``'s ``time_step`` (the force limit, which only shortens
-steps further, is left out: the wall-time limit of the launcher is the backstop for it).
+(snapshots times particles and grid points). The time-step estimate is the scheme's own rule
+(``solver/stability.py``) with the run's integrator, its acoustic and viscous limits (the force
+limit, which only shortens steps further, is left out: the launcher's wall-time limit is the
+backstop for it).
 """
 from __future__ import annotations
 
@@ -20,7 +21,9 @@ from typing import Any
 
 from solver.config import RunConfig, resolve
 from solver.errors import ParameterError
+from solver.fields import grid_axes
 from solver.params import AUTO
+from solver.stability import run_time_step
 
 DEFAULT_RANKS = 2
 
@@ -59,12 +62,8 @@ class Cost:
 
 
 def estimate_cost(run: RunConfig) -> Cost:
-    from solver.fields import grid_axes  # numpy only
-
     p = run.params
-    dt = p["cfl"] * run.h0 / run.c0
-    if p["nu"] > 0.0 and p["viscosity"] in ("laminar", "both"):
-        dt = min(dt, 0.125 * run.h0 * run.h0 / p["nu"])
+    dt = run_time_step(p, run.h0, run.c0)
     to_end = p["t_end"] / dt if dt > 0 else math.inf
     steps = min(to_end, p["max_steps"]) if p["max_steps"] else to_end
     xs, ys = grid_axes(p, run.domain)

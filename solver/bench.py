@@ -247,12 +247,10 @@ def output_bench(resolution=1000, snapshots=20, ranks=2, steps_between=20, out="
     import numpy as np
 
     from solver.config import resolve
-    from solver.stability import VISCOUS_LIMIT
+    from solver.stability import run_time_step
 
     run = resolve(BENCH_CASE, {"resolution": resolution})
-    # the acoustic and viscous limits of Scheme.time_step (the force limit is larger here)
-    viscous = VISCOUS_LIMIT[run.params["integrator"]] * run.h0 ** 2 / run.params["nu"]
-    dt = min(run.params["cfl"] * run.h0 / run.c0, viscous)
+    dt = run_time_step(run.params, run.h0, run.c0)  # the force limit is larger here
     steps = steps_between * (snapshots - 1)
     sets = {"resolution": resolution, "max_steps": steps, "t_end": 1.0,
             "output_interval": steps_between * dt * (1 - 1e-6)}

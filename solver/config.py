@@ -29,7 +29,7 @@ from solver.errors import ParameterError
 from solver.kernel_ids import KERNEL_IDS, SUPPORT
 from solver.params import AUTO, check
 from solver.parallel.partition import max_ranks
-from solver.stability import VISCOUS_LIMIT
+from solver.stability import run_time_step
 
 DELTA = 0.01           # target relative density variation
 RHO_BAND = (0.8, 1.2)  # a run outside this density band (in rho0) is unstable
@@ -117,11 +117,9 @@ def integrator_for(values, h0, c0):
     and with the transport velocity (not validated with pec)."""
     if _unstable_with_pec(values) or values["transport_velocity"]:
         return "midpoint"  # pec goes unstable with the first, is not validated with the other
-    acoustic = values["cfl"] * h0 / c0
-    viscous = values["viscosity"] in ("laminar", "both") and values["nu"] > 0.0
-    if viscous and VISCOUS_LIMIT["midpoint"] * h0 * h0 / values["nu"] <= acoustic:
-        return "midpoint"
-    return "pec"
+    # evaluations per unit of simulated time: 1 per pec step, 2 per midpoint step
+    pec, midpoint = (run_time_step(values, h0, c0, name) for name in ("pec", "midpoint"))
+    return "pec" if 2.0 * pec > midpoint else "midpoint"
 
 
 def _unstable_with_pec(values):

@@ -32,6 +32,7 @@ from solver.kernels import SUPPORT
 from solver.physics import density_diffusion, eos, walls
 from solver.particles import FLUID
 from solver.phases import clock
+from solver.stability import time_step as stable_step
 
 
 SKILLEN, DELTA_PLUS = 0, 1
@@ -243,10 +244,7 @@ class Scheme:
 
     def time_step(self, max_mu, max_acc, h_min, viscous_limit=0.125):
         """dt = min(C_cfl h/(c0 + max mu), 0.25 sqrt(h/max|a|), C_nu h^2/nu) (method.md), C_nu the
-        integrator's viscous bound (0.125 for the midpoint scheme, solver/integrator.py)."""
-        dt = self.cfl * h_min / (self.c0 + max_mu)
-        if max_acc > 0.0:
-            dt = min(dt, 0.25 * np.sqrt(h_min / max_acc))
-        if self.nu > 0.0 and self.laminar:
-            dt = min(dt, viscous_limit * h_min * h_min / self.nu)
-        return dt
+        integrator's viscous bound (0.125 for the midpoint scheme, solver/integrator.py): the rule of
+        solver/stability.py, which the job layer's estimate and the benchmarks share."""
+        return stable_step(self.cfl, self.c0, h_min, self.nu if self.laminar else 0.0, max_mu, max_acc,
+                           viscous_limit)

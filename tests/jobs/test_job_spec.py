@@ -3,9 +3,11 @@ import tomllib
 
 import pytest
 
-from jobs.spec import JobSpec, Limits
+from jobs.spec import BYTES_PER_GRID_POINT, BYTES_PER_PARTICLE, JobSpec, Limits, estimate_cost
 from solver.config import resolve
 from solver.errors import ParameterError
+from solver.fields import grid_axes
+from solver.stability import VISCOUS_LIMIT
 
 
 def test_a_valid_spec_keeps_only_the_overrides_and_the_ranks():
@@ -109,9 +111,6 @@ def test_a_job_that_would_cost_too_much_is_refused_naming_the_parameter(params, 
 
 
 def test_the_output_estimate_counts_snapshots_particles_and_grid_points():
-    from jobs.spec import BYTES_PER_GRID_POINT, BYTES_PER_PARTICLE, estimate_cost
-    from solver.fields import grid_axes
-
     run = resolve("cavity", {"t_end": 1.0, "output_interval": 0.25, "fields_resolution": 20})
     cost = estimate_cost(run)
     xs, ys = grid_axes(run.params, run.domain)
@@ -119,7 +118,21 @@ def test_the_output_estimate_counts_snapshots_particles_and_grid_points():
     assert cost.snapshots == 1.0 / 0.25 + 2
     assert cost.output_bytes == cost.snapshots * (run.particles * BYTES_PER_PARTICLE
                                                   + 400 * BYTES_PER_GRID_POINT)
-    assert cost.dt == min(run.params["cfl"] * run.h0 / run.c0, 0.125 * run.h0 ** 2 / run.params["nu"])
+    limit = VISCOUS_LIMIT[run.params["integrator"]]
+    assert cost.dt == min(run.params["cfl"] * run.h0 / run.c0, limit * run.h0 ** 2 / run.params["nu"])
+
+
+def test_the_time_step_estimate_follows_the_integrator():
+    """pec's viscous bound is half the midpoint's: where the viscous limit binds (the Re = 1 cavity
+    with a sound speed of 50 U), the estimate's step with pec is half the midpoint scheme's."""
+    steps = {}
+    for integrator in ("pec", "midpoint"):
+        run = resolve("cavity", {"integrator": integrator, "sound_speed": 0.05})
+        viscous = VISCOUS_LIMIT[integrator] * run.h0 ** 2 / run.params["nu"]
+        assert viscous < run.params["cfl"] * run.h0 / run.c0  # the viscous limit binds with both
+        steps[integrator] = estimate_cost(run).dt
+        assert steps[integrator] == viscous
+    assert steps["pec"] == 0.5 * steps["midpoint"]
 
 
 def test_an_explicit_max_steps_within_the_limit_makes_a_long_t_end_acceptable():
