@@ -1,4 +1,4 @@
-"""A private single-node Slurm for the tests, after ../shared/docs/slurm.md.
+"""A private single-node Slurm for the tests.
 
 Its own munged (own key and socket), slurmctld and slurmd, on free ports, with every state file, log,
 socket and key under one scratch folder: it touches nothing of the machine's, and two test runs on

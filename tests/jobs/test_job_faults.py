@@ -1,4 +1,4 @@
-"""The job layer under faults (issue 11): a failed write of a job's end, a slow scheduler, a cancel
+"""The job layer under faults: a failed write of a job's end, a slow scheduler, a cancel
 that comes after the end, success without a summary, runs over their wall-time limit, the crash
 window between starting a run and saving its handle, and what a job's reason may show."""
 import sqlite3

@@ -190,7 +190,7 @@ def test_a_job_over_its_time_limit_fails_with_reason_timeout(overtime):
     assert not processes_of(job_id)
 
 
-# --- issue 11, finding 15: PENDING is queued; the crash window before the handle; requeues --------
+# --- PENDING is queued; the crash window before the handle; requeues ----------------------------
 
 def test_a_requeued_batch_script_runs_its_resumable_command_again_and_says_so(tmp_path):
     """The command is the solver's with --resumable, which goes on from its checkpoint."""

@@ -1,4 +1,4 @@
-"""The service under abuse and faults (issue 11), each against a real service on 127.0.0.1 with the
+"""The service under abuse and faults, each against a real service on 127.0.0.1 with the
 fake solver: requests bounded in count and time, every socket closed by the test."""
 import errno
 import json

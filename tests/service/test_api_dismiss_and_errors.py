@@ -1,5 +1,5 @@
 """DELETE /jobs/{id} and the retention setting; disk usage in the job view; every error as
-application/problem+json; an OpenAPI document that says what the service does (issue 11)."""
+application/problem+json; an OpenAPI document that says what the service does."""
 import pytest
 
 from fake_runs import TEST_RANKS, processes_of, wait_for

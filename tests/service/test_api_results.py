@@ -73,7 +73,7 @@ def test_fields_are_subset_by_variable_and_time_range(client, finished, tmp_path
     ({"t0": 0.3, "t1": 0.1}, "after"),
     ({"t0": 5.0}, "no snapshot"),
     ({"t0": "soon"}, "t0"),
-    ({"t0": "nan"}, "t0"),   # issue 11, finding 13: both bounds must be finite
+    ({"t0": "nan"}, "t0"),   # both bounds must be finite
     ({"t1": "nan"}, "t1"),
     ({"t1": "inf"}, "t1"),
 ])

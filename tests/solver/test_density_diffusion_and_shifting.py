@@ -1,4 +1,4 @@
-"""The numerics added for issue 9 / the Taylor-Green target, each on configurations that can be
+"""The numerics of the shared defaults (chosen on the Taylor-Green target), each on configurations that can be
 checked by hand or against a property that must hold exactly:
 
 - density diffusion (physics/density_diffusion.py; Molteni & Colagrossi 2009, Antuono et al. 2010),

@@ -64,7 +64,7 @@ def bytes_written(out, params):
 
 @pytest.mark.skipif(not Path("/proc/self/io").exists(), reason="counts bytes with /proc/self/io")
 def test_a_snapshot_costs_the_same_bytes_whatever_came_before(tmp_path):
-    """The issue's measurement at a smaller size: 120 steps, a snapshot every step against one
+    """The README's measurement at a smaller size: 120 steps, a snapshot every step against one
     every 7.5 steps; bytes the process wrote per snapshot within 25 %."""
     from solver.config import resolve
 

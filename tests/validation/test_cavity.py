@@ -11,7 +11,7 @@ pytestmark = pytest.mark.slow
 
 
 def test_paper_set_up_finds_the_vortex_centre(run):
-    """Issue 9's Re = 1 target at 40 x 40: the centre of every snapshot after t = 1 s within 0.01 of
+    """The Re = 1 target at 40 x 40: the centre of every snapshot after t = 1 s within 0.01 of
     (0.50, 0.765), not only the average (measured: within 0.0036 / 0.0050), density within
     0.97-1.03 rho0 (0.990-1.009), no particle pairs (nearest neighbour at least 0.84 dx; the old
     Skillen A = 1000 default paired half the particles below 0.5 dx), and steady: the kinetic energy

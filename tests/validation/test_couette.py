@@ -1,4 +1,4 @@
-"""Start-up Couette flow against the exact series solution (the issue's target).
+"""Start-up Couette flow against the exact series solution (wcsph's target: 0.5 % of U).
 
 Error: max over particle layers of |layer-mean u - exact| / U (profiles.nc ``max_error``), at every
 output time to t = 1 s, 40 particles across. The targets are the case's declared checks

@@ -4,7 +4,7 @@ Figures (solver/cases/taylor_green.py, as PySPH's taylor_green example reports t
 error of the largest particle speed against U exp(-8 pi^2 nu t / L^2) at every output time, and the
 L1 error of the speed over all particles relative to the mean exact speed.
 
-The issue's target, 50 x 50 to t = 2 L/U: max-speed error <= 1 % at every output time and L1 <= 1.5 %
+The target, 50 x 50 to t = 2 L/U: max-speed error <= 1 % at every output time and L1 <= 1.5 %
 at t = 2 (PySPH's EDAC scheme: 1.75 % / 2.0 %); at 100 x 100 both smaller. The shared defaults
 (renormalised continuity, delta+ shifting C = 1, Antuono's density diffusion: 0.92 % worst, 0.68 % L1;
 the case module's DEFAULTS comment has every variant measured) reach it: the slow tests assert the target and the fall with
