@@ -5,14 +5,15 @@ Wendland C2 kernel and h = 1.414 dx (about 25 neighbours, as DualSPHysics' usual
 number of steps on one process: particles, steps, JIT (or cache-load) time, loop time, particle-steps
 per second and peak memory per particle (numpy allocations traced by tracemalloc during set-up and
 loop), and the loop's time per phase (solver/phases.py) with the time outside the pair passes per
-step and a rebuild in force evaluations; the same with the new default numerics (``NEW_NUMERICS``);
-then a small run (the Re = 100 cavity at 50 x 50, ``SMALL``) and its rate against both and against
-the same set-up at the bench's resolution (only the size differs), and the same small run with the
-first bench's kernel and numerics against the first bench (like against like); then the
-fixed cost per step, fitted over the small run's set-up at a few sizes (``fixed_cost``).
+step and a rebuild in force evaluations, first with the plain numerics (``PLAIN_NUMERICS``), then
+with the default numerics (``NEW_NUMERICS``); then a small run (the Re = 100 cavity at 50 x 50,
+``SMALL``) and its rate against both and against the same set-up at the bench's resolution (only the
+size differs), and the same small run with the plain bench's kernel and numerics against the plain
+bench (like against like); then the fixed cost per step, fitted over the small run's set-up at a
+few sizes (``fixed_cost``).
 
 ``re100_bench`` (`python -m solver.bench re100`): that small run as a user runs it, to t = 10 l/U
-with its outputs, against PySPH's 280 s on this machine (issue 9's figure).
+with its outputs, against PySPH's 280 s on this machine (measured once, with PySPH 1.0b2).
 
 ``mpi_bench`` (`python -m solver.bench mpi [RESOLUTION [STEPS]]`): the cavity on 1 and 2 ranks
 (MPI strips, solver/parallel/strips.py): loop time, speed-up and the share of the halo refresh,
@@ -83,15 +84,15 @@ def fixed_cost(resolutions=FIXED_RESOLUTIONS, steps=FIXED_STEPS):
     return intercept, slope, points
 
 
-# the numerics that become every case's default (issue 9): renormalised continuity, delta+ shift
-# C = 1, Antuono's density diffusion
+# every case's default numerics: renormalised continuity, delta+ shift C = 1, Antuono's density
+# diffusion
 NEW_NUMERICS = {"continuity_form": "renormalised", "shifting_form": "delta_plus", "shifting": 1.0,
                 "density_diffusion": "antuono"}
 
 
-# the issue's configuration, every case's default before issue 9's numerics: plain continuity, no
-# density diffusion, no shifting (the first bench; with {} it would time the new defaults twice)
-ISSUE_NUMERICS = {"continuity_form": "plain", "shifting_form": "skillen", "shifting": 0.0,
+# the plain numerics, every case's default before the current ones: plain continuity, no density
+# diffusion, no shifting (the plain bench; with {} it would time the defaults twice)
+PLAIN_NUMERICS = {"continuity_form": "plain", "shifting_form": "skillen", "shifting": 0.0,
                   "density_diffusion": "none"}
 
 
@@ -116,7 +117,7 @@ def print_phases(r):
 def main(steps=100, resolution=200):
     start = time.perf_counter()
     rates = []
-    for label, overrides in (("the issue's numerics", ISSUE_NUMERICS),
+    for label, overrides in (("the plain numerics", PLAIN_NUMERICS),
                               ("the new default numerics", NEW_NUMERICS)):
         r = measure(resolution, steps, **overrides)
         rates.append(r["particle_steps_per_second"])
@@ -138,7 +139,7 @@ def main(steps=100, resolution=200):
           + ", the case's kernel, "
           f"one process, {r['particles']} particles, {r['steps']} steps, integrator {r['integrator']}")
     print(f"  particle-steps per second {r['particle_steps_per_second'] / 1e6:.3f} M "
-          f"({r['particle_steps_per_second'] / rates[0]:.0%} of the first bench above, "
+          f"({r['particle_steps_per_second'] / rates[0]:.0%} of the plain bench above, "
           f"{r['particle_steps_per_second'] / rates[1]:.0%} of the second, its numerics; "
           f"{r['particles'] * r['steps'] / r['loop_cpu_seconds'] / 1e6:.3f} M per CPU second)")
     print("  time per phase")
@@ -148,12 +149,12 @@ def main(steps=100, resolution=200):
     print(f"  the same set-up at resolution {resolution} ({big['particles']} particles, "
           f"{big['steps']} steps): {big['particle_steps_per_second'] / 1e6:.3f} M particle-steps per "
           f"second; the small run is at {r['particle_steps_per_second'] / big['particle_steps_per_second']:.0%} of it")
-    # the small run with the first bench's kernel and numerics: like against like, as the issue
-    # measured its small run (its numerics were every case's default then)
-    like = measure(SMALL_RESOLUTION, SMALL_STEPS, trace_memory=False, **{**SMALL, **ISSUE_NUMERICS})
-    print(f"  the same small run with the first bench's kernel and numerics: "
+    # the small run with the plain bench's kernel and numerics: like against like, as the speed
+    # target was first measured (its numerics were every case's default then)
+    like = measure(SMALL_RESOLUTION, SMALL_STEPS, trace_memory=False, **{**SMALL, **PLAIN_NUMERICS})
+    print(f"  the same small run with the plain bench's kernel and numerics: "
           f"{like['particle_steps_per_second'] / 1e6:.3f} M particle-steps per second, "
-          f"{like['particle_steps_per_second'] / rates[0]:.0%} of the first bench "
+          f"{like['particle_steps_per_second'] / rates[0]:.0%} of the plain bench "
           f"(integrator {like['integrator']})")
     intercept, slope, points = fixed_cost()
     print(f"fixed cost per step         at most {points[0][1] * 1e3:.3f} ms: a whole step of the small run's "
@@ -283,10 +284,10 @@ def output_bench(resolution=1000, snapshots=20, ranks=2, steps_between=20, out="
     return summary
 
 
-PYSPH_RE100_SECONDS = 280.0  # PySPH 1.0b2's cavity example, Re = 100, 50 x 50, one process (issue 9)
+PYSPH_RE100_SECONDS = 280.0  # PySPH 1.0b2's cavity example, Re = 100, 50 x 50, one process, this machine
 
 
-RE100_T_END = 10.0  # s: 10 l/U, the length of issue 9's runs (t_end = auto now runs 15 l/U)
+RE100_T_END = 10.0  # s: 10 l/U, the length of PySPH's run it is compared with (t_end = auto runs 15 l/U)
 
 
 def re100_bench(out="out/bench-re100"):

@@ -91,7 +91,7 @@ def test_the_step_limit_caps_an_unlimited_job_and_refuses_a_larger_one():
     assert caught.value.key == "max_steps"
 
 
-# --- issue 11, finding 2: a job is bounded by what it will cost, before it runs ------------------
+# --- a job is bounded by what it will cost, before it runs -------------------------------------
 
 def service_limits():
     """The service's default limits."""
@@ -148,7 +148,7 @@ def test_the_defaults_of_every_case_pass_the_service_limits():
         JobSpec.build(case, {}, ranks=1, limits=service_limits())
 
 
-# --- issue 11, finding 12 (first half): non-finite values from the command line and from JSON ----
+# --- non-finite values from the command line and from JSON ---------------------------------------
 
 @pytest.mark.parametrize("text", ["inf", "-inf", "nan", "1e400"])
 def test_a_non_finite_int_on_the_command_line_is_a_parameter_error(text):
