@@ -1,0 +1,63 @@
+"""The product's text names no issue, no session, no "first bench" and no path outside the
+repository: the README, docs/ (the validation report and the decision records included), the
+sources, the examples, the tools and the tests' own docstrings and comments say what the code does
+and why, in words that stay true for a reader of the repository alone."""
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+FOLDERS = ("docs", "solver", "jobs", "service", "wcsph", "examples", "tools", "tests")
+FILES = ("README.md", "Makefile", "pyproject.toml")
+SKIPPED_DIRS = {"__pycache__", ".pytest_cache", "node_modules"}
+# what the text must not say; the file that holds these patterns is left out (``_texts``)
+FORBIDDEN = re.compile(
+    r"issue\s*#?\s*[0-9]"       # an issue by number: "issue 9", "issue #9", "Issue 9's"
+    r"|session[\s-]+[0-9]"      # a working session by number
+    r"|\.\./shared"             # notes outside the repository
+    r"|/work/"                  # a machine's absolute path
+    r"|first bench",            # a benchmark known only to its history
+    re.IGNORECASE)
+
+
+def _texts():
+    """(path relative to the root, text) of every text file of the product."""
+    paths = [ROOT / name for name in FILES if (ROOT / name).is_file()]
+    for folder in FOLDERS:
+        for path in sorted((ROOT / folder).rglob("*")):
+            if path.is_file() and not SKIPPED_DIRS.intersection(path.parts):
+                paths.append(path)
+    for path in paths:
+        if path.resolve() == Path(__file__).resolve():
+            continue
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (UnicodeDecodeError, OSError):
+            continue  # images, HDF5 and NetCDF files: no prose
+        yield path.relative_to(ROOT), text
+
+
+def _findings():
+    for path, text in _texts():
+        for number, line in enumerate(text.splitlines(), 1):
+            match = FORBIDDEN.search(line)
+            if match:
+                yield f"{path}:{number}: {match.group(0)!r} in {line.strip()[:120]!r}"
+
+
+def test_the_product_names_no_issue_session_or_outside_path():
+    found = list(_findings())
+    assert not found, "the product's text names what a reader cannot see:\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize("line", ["see issue 9's targets", "Issue #12", "after ../shared/docs/x.md",
+                                  "in session 6", "against the first bench", "/work/main/x"])
+def test_the_patterns_catch_what_they_are_for(line):
+    assert FORBIDDEN.search(line)
+
+
+@pytest.mark.parametrize("line", ["a process session of its own", "scope='session'",
+                                  "sessionStorage", "/ui/../jobs", "Ghia et al. (1982)"])
+def test_the_patterns_leave_ordinary_words_alone(line):
+    assert not FORBIDDEN.search(line)
