@@ -22,12 +22,23 @@ halo selection, migration and reductions; each rank count runs in its own ``mpie
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
 import tracemalloc
+from pathlib import Path
 
-from solver.cases.registry import BENCH as BENCH_CASE  # noqa: E402  (the one case the bench times)
+import numpy as np
+
+from solver.cases.registry import BENCH as BENCH_CASE  # the one case the bench times
+from solver.command import run_command, under_mpiexec
+from solver.config import resolve
+from solver.integrator import INTEGRATORS
+from solver.parallel.strips import Strips, world_from_environment
+from solver.setup import build
+from solver.simulation import Simulation
+from solver.stability import run_time_step
 
 
 def measure(resolution, steps, bench_kernel=True, trace_memory=True, **overrides):
@@ -35,11 +46,6 @@ def measure(resolution, steps, bench_kernel=True, trace_memory=True, **overrides
     which slows every Python allocation: the fixed-cost fit runs without it), after the same set-up
     has run a few steps at resolution 10 untraced, so that what numba allocates to load or compile
     its functions (some 15 MB, once per process) is not counted per particle."""
-    from solver.config import resolve
-    from solver.integrator import INTEGRATORS
-    from solver.setup import build
-    from solver.simulation import Simulation
-
     kernel = {"kernel": "wendland_c2", "h_over_dx": 1.414} if bench_kernel else {}
     if trace_memory:
         measure(10, 5, bench_kernel, False, **overrides)
@@ -71,8 +77,6 @@ def fixed_cost(resolutions=FIXED_RESOLUTIONS, steps=FIXED_STEPS):
     step bounds the fixed cost from above; the least-squares line's intercept estimates it (it can
     come out below zero: the cost per particle grows a little with the size, as the rows outgrow
     the caches). Returns (intercept s, slope s, [(particles, seconds per step), ...])."""
-    import numpy as np
-
     points = []
     for res in resolutions:
         r = measure(res, steps, bench_kernel=False, trace_memory=False, **SMALL)
@@ -173,12 +177,6 @@ SMALL_RESOLUTION, SMALL_STEPS = 50, 600
 # --- the MPI benchmark -------------------------------------------------------------------------------
 def _bench_worker(resolution, steps):
     """One benchmark run on this process's ranks; rank 0 prints one JSON line."""
-    from solver.config import resolve
-    from solver.integrator import INTEGRATORS
-    from solver.parallel.strips import Strips, world_from_environment
-    from solver.setup import build
-    from solver.simulation import Simulation
-
     rank, size = world_from_environment()
     run = resolve(BENCH_CASE, {"resolution": resolution, "max_steps": steps}, ranks=size)
     model = build(run, Strips.world if size > 1 else None)
@@ -210,13 +208,9 @@ def _bench_worker(resolution, steps):
 def mpi_bench(resolution=300, steps=50, ranks=(1, 2)):
     """The bench case at ``resolution`` for ``steps`` steps on each rank count: speed-up and halo
     share."""
-    python = sys.executable
-    mpiexec = os.path.join(os.path.dirname(python), "mpiexec")
     results = {}
     for n in ranks:
-        cmd = [python, "-m", "solver.bench", "mpi-worker", str(resolution), str(steps)]
-        if n > 1:
-            cmd = [mpiexec, "-n", str(n), *cmd]
+        cmd = under_mpiexec([sys.executable, "-m", "solver.bench", "mpi-worker", str(resolution), str(steps)], n)
         env = {k: v for k, v in os.environ.items() if not k.startswith("WCSPH_TEST")}
         out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env).stdout
         results[n] = json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
@@ -242,26 +236,13 @@ def output_bench(resolution=1000, snapshots=20, ranks=2, steps_between=20, out="
     snapshot every ``steps_between`` steps: the write time of each snapshot, output as a share of the
     loop, the peak memory of the writing rank and of the others, bytes on disk per particle per
     snapshot. Figures from the run's summary.json (``output``)."""
-    import shutil
-    from pathlib import Path
-
-    import numpy as np
-
-    from solver.config import resolve
-    from solver.stability import run_time_step
-
     run = resolve(BENCH_CASE, {"resolution": resolution})
     dt = run_time_step(run.params, run.h0, run.c0)  # the force limit is larger here
     steps = steps_between * (snapshots - 1)
     sets = {"resolution": resolution, "max_steps": steps, "t_end": 1.0,
             "output_interval": steps_between * dt * (1 - 1e-6)}
     shutil.rmtree(out, ignore_errors=True)
-    python = sys.executable
-    cmd = [python, "-m", "wcsph", "run", BENCH_CASE, "--out", out, "--quiet",
-           *[f"--set={k}={v!r}" for k, v in sets.items()]]
-    if ranks > 1:
-        cmd = [os.path.join(os.path.dirname(python), "mpiexec"), "-n", str(ranks), *cmd]
-    subprocess.run(cmd, check=True)
+    subprocess.run(run_command(BENCH_CASE, out, ranks, sets=sets, flags=["--quiet"]), check=True)
     summary = json.loads((Path(out) / "summary.json").read_text())
     o = summary["output"]
     written = sum(f.stat().st_size for f in Path(out).rglob("*") if f.is_file() and f.suffix in (".h5", ".nc", ".vtkhdf"))
@@ -293,14 +274,10 @@ RE100_T_END = 10.0  # s: 10 l/U, the length of PySPH's run it is compared with (
 def re100_bench(out="out/bench-re100"):
     """The Re = 100 cavity at 50 x 50 to t = 10 l/U as a user runs it, one process, outputs on:
     loop time against PySPH's 280 s on this machine for the same length, and Ghia's errors."""
-    import shutil
-    from pathlib import Path
-
     shutil.rmtree(out, ignore_errors=True)
-    cmd = [sys.executable, "-m", "wcsph", "run", BENCH_CASE, "--out", out, "--quiet",
-           *[f"--set={k}={v!r}" for k, v in SMALL.items()], f"--set=resolution={SMALL_RESOLUTION}",
-           f"--set=t_end={RE100_T_END!r}"]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    sets = {**SMALL, "resolution": SMALL_RESOLUTION, "t_end": RE100_T_END}
+    subprocess.run(run_command(BENCH_CASE, out, sets=sets, flags=["--quiet"]), check=True,
+                   stdout=subprocess.DEVNULL)
     s = json.loads((Path(out) / "summary.json").read_text())
     loop, f = s["wall_seconds"], s["figures"]
     print(f"{BENCH_CASE} resolution={SMALL_RESOLUTION} " + " ".join(f"{k}={v}" for k, v in SMALL.items())

@@ -21,15 +21,15 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
-from pathlib import Path
 from typing import Sequence
 
 from jobs.folder import JobFolder
 from jobs.job import Handle, Job, State
 from jobs.launchers import procfs
 from jobs.launchers.base import Ended, Launcher
+# the launcher's default commands, as the service's settings name them
+from solver.command import mpiexec_path as default_mpiexec, run_command, solver_path as default_solver_command
 
 # $1: the exit-code file; the rest: the command. Written via a temporary file so a reader never sees
 # half a number. SIGTERM (a cancel) reaches the command from the signal to the process group; the
@@ -39,17 +39,6 @@ WRAPPER = ('f=$1; shift; trap "term=1" TERM; "$@" & child=$!; '
            'echo $code > "$f.tmp" && mv "$f.tmp" "$f"; exit $code')
 
 PRIVATE_ENV = {"WCSPH_API_TOKEN"}
-
-
-def default_mpiexec() -> str:
-    """The ``mpiexec`` next to this Python (the mpich wheel's), else whatever PATH finds."""
-    candidate = Path(sys.executable).parent / "mpiexec"
-    return str(candidate) if candidate.exists() else "mpiexec"
-
-
-def default_solver_command() -> str:
-    candidate = Path(sys.executable).parent / "wcsph"
-    return str(candidate) if candidate.exists() else "wcsph"
 
 
 class LocalLauncher(Launcher):
@@ -69,13 +58,8 @@ class LocalLauncher(Launcher):
         """The solver's command line, run in the job folder (paths relative to it)."""
         # --resumable: started again (a service restart, a Slurm requeue), the solver goes on from
         # its checkpoint in the results folder instead of starting over, and its log says so.
-        run = [*self.solver, "run", job.spec.case, "--out", folder.results.name,
-               "--config", folder.params_toml.name, "--resumable"]
-        if self.mpiexec:
-            return [*self.mpiexec, "-n", str(job.spec.ranks), *run]
-        if job.spec.ranks != 1:
-            raise ValueError(f"{job.spec.ranks} ranks need mpiexec, and none is configured")
-        return run
+        return run_command(job.spec.case, folder.results.name, job.spec.ranks, folder.params_toml.name,
+                           flags=["--resumable"], solver=self.solver, mpiexec=self.mpiexec)
 
     def submit(self, job: Job, folder: JobFolder) -> Handle:
         argv = ["/bin/sh", "-c", WRAPPER, "wcsph-job", folder.exit_code_file.name,

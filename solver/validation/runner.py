@@ -7,12 +7,11 @@ Checks that share a set-up (case, overrides, ranks) share its run. Runs go to DI
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import sys
+import subprocess
 import time
 from pathlib import Path
 
+from solver.command import run_command
 from solver.errors import ParameterError
 from solver.validation.checks import RunOutput, Setup, Verdict, format_value, judge
 
@@ -75,25 +74,12 @@ def toml_value(value) -> str:
     return json.dumps(str(value))  # a TOML basic string is a JSON string
 
 
-def mpiexec() -> str:
-    """The mpiexec beside this Python (the mpich wheel's), else on PATH; WCSPH_MPIEXEC wins."""
-    if os.environ.get("WCSPH_MPIEXEC"):
-        return os.environ["WCSPH_MPIEXEC"]
-    beside = Path(sys.executable).parent / "mpiexec"
-    return str(beside) if beside.exists() else (shutil.which("mpiexec") or "mpiexec")
-
-
 def run_subprocess(case: str, setup, ranks: int, out: Path) -> RunOutput:
     """Run one set-up with `wcsph run` in a process of its own; its output in ``out.log``."""
-    import subprocess
-
     out.parent.mkdir(parents=True, exist_ok=True)
     config = out.with_suffix(".toml")
     config.write_text("".join(f"{k} = {toml_value(v)}\n" for k, v in setup.overrides))
-    command = [sys.executable, "-m", "wcsph", "run", case, "--out", str(out), "--config", str(config),
-               "--quiet"]
-    if ranks > 1:
-        command = [mpiexec(), "-n", str(ranks), *command]
+    command = run_command(case, out, ranks, config, flags=["--quiet"])
     log = out.with_suffix(".log")
     start = time.monotonic()
     with open(log, "w") as fh:
