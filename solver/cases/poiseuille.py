@@ -1,8 +1,8 @@
 """Poiseuille flow between fixed plates driven by a body force (paper section 7; Morris, Fox & Zhu 1997).
 
 Fluid between fixed plates at y = 0 and y = l, periodic along x, at rest at t = 0 and driven for t > 0
-by a body force F along +x. Peak steady velocity v0 = F l^2 / (8 nu). Exact transient solution (method.md;
-the paper's eq. 18 has both signs flipped):
+by a body force F along +x. Peak steady velocity v0 = F l^2 / (8 nu). Exact transient solution (Morris et al.
+1997; the paper's eq. 18 has both signs flipped, docs/method.md):
 
     u(y, t) = F/(2 nu) y (l - y)
               - sum_n 4 F l^2 / (nu pi^3 (2n+1)^3) sin((2n+1) pi y / l) exp(-(2n+1)^2 pi^2 nu t / l^2)
