@@ -7,10 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from solver.cases import registry
+
 ROOT = Path(__file__).resolve().parent.parent
 FOLDERS = ("docs", "solver", "jobs", "service", "wcsph", "examples", "tools", "tests")
 FILES = ("README.md", "Makefile", "pyproject.toml")
 SKIPPED_DIRS = {"__pycache__", ".pytest_cache", "node_modules"}
+DOC_LENGTH = 120  # a parameter's doc, as `wcsph params`, GET /cases and the web form show it
 # what the text must not say; the file that holds these patterns is left out (``_texts``)
 FORBIDDEN = re.compile(
     r"issue\s*#?\s*[0-9]"       # an issue by number: "issue 9", "issue #9", "Issue 9's"
@@ -49,6 +52,15 @@ def _findings():
 def test_the_product_names_no_issue_session_or_outside_path():
     found = list(_findings())
     assert not found, "the product's text names what a reader cannot see:\n" + "\n".join(found)
+
+
+@pytest.mark.parametrize("case", registry.all_cases(), ids=lambda case: case.name)
+def test_every_parameter_doc_is_one_short_line(case):
+    """What a user reads in the parameter table is a statement, not a lab notebook: the
+    measurements behind a default live in docs/decisions/."""
+    long = [f"{p.name} ({len(p.doc)} characters)" for p in case.table()
+            if len(p.doc) > DOC_LENGTH or "\n" in p.doc or not p.doc.strip()]
+    assert not long, f"{case.name}: parameter docs over one line of {DOC_LENGTH} characters: {long}"
 
 
 @pytest.mark.parametrize("line", ["see issue 9's targets", "Issue #12", "after ../shared/docs/x.md",
