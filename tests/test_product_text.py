@@ -17,6 +17,7 @@ DOC_LENGTH = 120  # a parameter's doc, as `wcsph params`, GET /cases and the web
 # what the text must not say; the file that holds these patterns is left out (``_texts``)
 FORBIDDEN = re.compile(
     r"issue\s*#?\s*[0-9]"       # an issue by number: "issue 9", "issue #9", "Issue 9's"
+    r"|the issue's"             # an issue by allusion
     r"|session[\s-]+[0-9]"      # a working session by number
     r"|\.\./shared"             # notes outside the repository
     r"|/work/"                  # a machine's absolute path
@@ -63,7 +64,7 @@ def test_every_parameter_doc_is_one_short_line(case):
     assert not long, f"{case.name}: parameter docs over one line of {DOC_LENGTH} characters: {long}"
 
 
-@pytest.mark.parametrize("line", ["see issue 9's targets", "Issue #12", "after ../shared/docs/x.md",
+@pytest.mark.parametrize("line", ["see issue 9's targets", "Issue #12", "the issue's target", "after ../shared/docs/x.md",
                                   "in session 6", "against the first bench", "/work/main/x"])
 def test_the_patterns_catch_what_they_are_for(line):
     assert FORBIDDEN.search(line)
