@@ -79,15 +79,8 @@ def run_times(params):
     t_end = 2 s at Re = 1); at higher Re the primary vortex spins up by advection through the
     boundary layers, in a time that grows like sqrt(Re) l/U (the boundary-layer spin-up time
     Re^(1/2) l/U of Greenspan & Howard 1963, J. Fluid Mech. 17, 385), and the run lasts 1.5 of
-    them: 15 l/U at Re = 100, 30 at 400, 47.4 at 1000. One spin-up time is too short, measured at
-    100 x 100: the centre-line errors against Ghia stop falling only at 1.3-1.4 of them (Re = 400:
-    u 0.021 U at 20 l/U, 0.015 at 24, 0.014 at 26-28, 0.012 at 30; Re = 1000: 0.031 at 31.6 l/U,
-    0.024 at 40, 0.023 from 43 l/U on). How steady the end is: ``figures``'
-    ``kinetic_energy_change`` over the last l/U (0.13 % at Re = 400, 30 l/U; 0.035 % at Re = 1000,
-    47.4 l/U). The rule waited for walls that last the run: the plain dynamic boundary's lid-corner
-    particles drift without end (at Re = 100, 100 x 100 a run to 15 l/U stops at 13.0 l/U, a
-    lid-corner wall particle at 0.80 rho0) until their density relaxes toward rho0
-    (``wall_relaxation``, physics/walls.py)."""
+    them, by when the centre-line errors have stopped falling
+    (docs/decisions/2026-12-21-cavity-run-length.md)."""
     viscous = params["length"] ** 2 / params["nu"]
     re_run = reynolds(params)
     crossings = max(2.0, SPIN_UPS * math.sqrt(re_run))  # l/U

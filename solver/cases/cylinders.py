@@ -42,20 +42,8 @@ support; deeper points are left out; a repulsive boundary keeps the outermost la
 - ``rings``: fluid as for ``radius``; wall particles on rings r_k = a - (k + 1/2) dx, each of
   round(2 pi r_k / dx) equally spaced particles (odd rings turned by half a spacing): a smooth wall
   with the nominal surface r = a, but fluid and wall particles off each other's lattice.
-Measured (default numerics, t_end = 0.5 s; K relative to the table; phi by count in brackets):
-    across        30                 50                 70                 100
-    phi = 0.1     -3.6 % (0.0978)    -0.6 % (0.0992)    +0.8 % (0.1004)    +0.5 % (0.1004)
-    phi = 0.2     +1.4 % (0.2000)    +1.5 % (0.2000)    +2.3 % (0.2016)    +0.1 % (0.2000)
-K follows the area by count (d ln K / d phi = 8.2 at 0.1, 7.2 at 0.2): against the table's K at
-the counted fraction the errors are -1.8, +0.1, +0.5, +0.2 % (0.1) and +1.4, +1.5, +1.0, +0.1 %
-(0.2). ``radius``: +1.8 % / +1.5 % at 50 across, -1.2 % / -0.6 % at 70; ``rings``: -3.0 % /
--2.9 % at 50 (the smooth ring wall drags less than the staircase), -0.7 % / -1.0 % at 70.
-After the transient (gone by t ~ 0.25 s) K creeps up as the fluid particles drift around the
-cylinder and the lattice distorts: +0.35 % from t = 0.5 to 1 s at phi = 0.2 with the default c0
-(the F L criterion, 0.014 m/s), +2.9 % with 3 c0, +0.17 % with c0 / 2, as the lattice's elastic
-resistance (stresses ~ rho0 c0^2 delta rho / rho0, solver/config.py) would make it. Particle
-shifting (shifting = 1000, as the cavity uses) removes the creep (phi = 0.2, 50 across: K -0.13 %
-at 0.5 s, -0.2 % at 1 s) but gives -2.1 % at phi = 0.1; it is not the default here.
+K follows the area by particle count, so ``area`` is the default; what each layout gives at 30 to
+100 across, and the slow creep of K as the lattice distorts: docs/decisions/2026-12-21-cylinder-layout.md.
 
 Diagnostics, ``profiles.nc`` along time:
 ``mean_velocity`` U (superficial, m/s), ``mean_fluid_velocity`` (m/s), ``drag_wall`` (N/m: x force
