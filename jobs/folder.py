@@ -30,6 +30,7 @@ class JobFolder:
 
     @property
     def params_toml(self) -> Path:
+        """The job's resolved configuration (solver/resolved.py), which the solver loads as it is."""
         return self.root / "params.toml"
 
     @property

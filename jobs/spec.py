@@ -3,7 +3,9 @@
 Validation goes through ``solver.config.resolve``, the solver's own gate, so the service accepts
 exactly what ``wcsph run`` accepts (the rank count included), with the same messages; only registered
 cases are accepted, never a case file. The service's own limits raise the same :class:`ParameterError`,
-so every rejected submission names its offending key in one shape.
+so every rejected submission names its offending key in one shape. A job is resolved once: the spec
+keeps what ``build`` resolved, and the job's folder records it as the resolved configuration
+(``solver/resolved.py``) that the solver process loads as it is.
 
 The limits bound what a job will cost before it runs (:func:`estimate_cost`): its particles, the grid
 points of ``fields.nc``, its time steps (t_end over the time-step estimate), and its output bytes
@@ -14,15 +16,16 @@ backstop for it).
 """
 from __future__ import annotations
 
-import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 from typing import Any
 
-from solver.config import RunConfig, resolve
+from solver.config import RunConfig, check_ranks, resolve
 from solver.errors import ParameterError
 from solver.fields import grid_axes
 from solver.params import AUTO
+from solver.resolved import dumps
 from solver.stability import run_time_step
 
 DEFAULT_RANKS = 2
@@ -76,8 +79,10 @@ def estimate_cost(run: RunConfig) -> Cost:
 @dataclass(frozen=True)
 class JobSpec:
     case: str
-    parameters: dict[str, Any] = field(default_factory=dict)  # the overrides passed to the solver
+    parameters: dict[str, Any] = field(default_factory=dict)  # the overrides, as the user gave them
     ranks: int = DEFAULT_RANKS
+    # what ``build`` resolved (its one resolve), written for the solver to load as it is
+    run: RunConfig | None = field(default=None, compare=False, repr=False)
 
     @classmethod
     def build(cls, case: Any, parameters: dict[str, Any] | None = None, ranks: Any = DEFAULT_RANKS,
@@ -86,7 +91,7 @@ class JobSpec:
         if not isinstance(case, str):
             raise ParameterError("case", case, "a case name", "expected str, got")
         overrides = dict(parameters or {})
-        _check_ranks(ranks, limits.max_ranks)
+        check_ranks(ranks, limits.max_ranks)
         try:
             run = resolve(case, overrides, ranks, files=False)
             cost = estimate_cost(run)
@@ -96,33 +101,27 @@ class JobSpec:
             raise ParameterError("parameters", overrides, "values whose derived quantities (spacing, "
                                  "sound speed, domain) stay finite", f"not computable ({exc}):") from None
         _check_cost(run, cost, limits)
-        resolved = run.params
-        # as checked (1 -> 1.0 for a float); 'auto' stays 'auto' for the solver to derive again
-        overrides = {key: value if value == AUTO else resolved[key] for key, value in overrides.items()}
-        overrides = _capped_steps(resolved, overrides, limits.max_steps)
-        return cls(case=case, parameters=overrides, ranks=ranks)
+        # as checked (1 -> 1.0 for a float); 'auto' stays 'auto': the resolved file holds its value
+        overrides = {key: value if value == AUTO else run.params[key] for key, value in overrides.items()}
+        capped = _capped_steps(run, limits.max_steps)
+        if capped is not run:
+            overrides["max_steps"] = capped.params["max_steps"]
+        return cls(case=case, parameters=overrides, ranks=ranks, run=capped)
 
     def run_config(self) -> RunConfig:
-        return resolve(self.case, self.parameters, self.ranks, files=False)
+        """The resolved configuration: ``build``'s, or (a spec read back from the store) resolved now."""
+        return self.run if self.run is not None else resolve(self.case, self.parameters, self.ranks, files=False)
 
     def resolved(self) -> dict[str, Any]:
         """Every parameter of the case, defaults included ('auto' values derived)."""
         return dict(self.run_config().params)
 
     def to_toml(self) -> str:
-        """The overrides as the flat TOML table ``wcsph run --config`` reads."""
-        return "".join(f"{key} = {_toml_value(value)}\n" for key, value in sorted(self.parameters.items()))
+        """The resolved configuration as ``wcsph run --config`` loads it (solver/resolved.py)."""
+        return dumps(self.run_config())
 
     def to_dict(self) -> dict[str, Any]:
         return {"case": self.case, "parameters": dict(self.parameters), "ranks": self.ranks}
-
-
-def _check_ranks(ranks: Any, max_ranks: int) -> None:
-    allowed = f"int in [1, {max_ranks}]" if max_ranks else "int >= 1"
-    if isinstance(ranks, bool) or not isinstance(ranks, int):
-        raise ParameterError("ranks", ranks, allowed, "expected int, got")
-    if ranks < 1 or (max_ranks and ranks > max_ranks):
-        raise ParameterError("ranks", ranks, allowed, "out of range:")
 
 
 def _check_cost(run: RunConfig, cost: Cost, limits: Limits) -> None:
@@ -153,22 +152,12 @@ def _check_cost(run: RunConfig, cost: Cost, limits: Limits) -> None:
         raise ParameterError(key, p[key], allowed, problem)
 
 
-def _capped_steps(resolved: dict[str, Any], overrides: dict[str, Any], max_steps: int) -> dict[str, Any]:
-    """Enforce the service's step limit through the solver's own ``max_steps`` (0: unlimited)."""
-    if not max_steps:
-        return overrides
-    asked = resolved["max_steps"]
+def _capped_steps(run: RunConfig, max_steps: int) -> RunConfig:
+    """Enforce the service's step limit through the solver's own ``max_steps`` (0: unlimited): a run
+    that asks for no limit gets the service's (max_steps derives nothing, so it is set as it is)."""
+    asked = run.params["max_steps"]
+    if not max_steps or 0 < asked <= max_steps:
+        return run
     if asked > max_steps:
         raise ParameterError("max_steps", asked, f"at most {max_steps} on this service", "too large:")
-    if asked == 0:
-        return {**overrides, "max_steps": max_steps}
-    return overrides
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    # A JSON string literal is a valid TOML basic string for the plain names used here.
-    return json.dumps(str(value))
+    return replace(run, params=MappingProxyType({**run.params, "max_steps": max_steps}))

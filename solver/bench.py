@@ -291,6 +291,11 @@ def re100_bench(out="out/bench-re100"):
     return s
 
 
+def cmd_bench(args):
+    """`wcsph bench` (solver/cli.py's parser)."""
+    return main(steps=args.steps, resolution=args.resolution)
+
+
 USAGE = ("usage: python -m solver.bench [steps [resolution]] | mpi [resolution [steps]] | "
          "output [resolution [snapshots [ranks [steps_between]]]] | re100")
 

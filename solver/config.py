@@ -28,8 +28,9 @@ from solver.domain import Domain
 from solver.errors import ParameterError
 from solver.kernel_ids import KERNEL_IDS, SUPPORT
 from solver.params import AUTO, check
-from solver.parallel.partition import max_ranks
+from solver.parallel.partition import check_ranks as check_strips
 from solver.stability import run_time_step
+from solver.wall_model import WallModel
 
 DELTA = 0.01           # target relative density variation
 RHO_BAND = (0.8, 1.2)  # a run outside this density band (in rho0) is unstable
@@ -93,14 +94,14 @@ def resolve(case, overrides: dict[str, Any] | None = None, ranks: int = 1,
     values["sound_speed"] = c0
     if values["integrator"] == AUTO:
         values["integrator"] = integrator_for(values, h0, c0)
-    _check_integrator(values)
+    check_integrator(values)
     skin = SKIN * h0
     radius = SUPPORT * h_max + skin  # as Scheme.radius computes it
     geom = Geometry(dx=dx, h0=h0, layers=layers, repulsive=values["boundary"] == "repulsive",
                     rho0=values["rho0"], dim=DIM)
     domain = case.domain(values, geom)
-    most = max_ranks(domain, radius)
-    check_ranks(ranks, most, domain, radius)
+    check_ranks(ranks)
+    most = check_strips(ranks, domain, radius)
     return RunConfig(case=case, params=MappingProxyType(values), dim=DIM, dx=dx, h0=h0, h_max=h_max,
                      kernel_id=KERNEL_IDS[values["kernel"]], c0=c0, wall_layers=layers, skin=skin, radius=radius,
                      domain=domain, max_ranks=most, ranks=ranks,
@@ -127,13 +128,12 @@ def _unstable_with_pec(values):
     scheme runs it: the repulsive boundary (t = 0.67 s, a fluid particle in the lid's corner at
     0.78 rho0). Its name, or None. (The extrapolated wall pressure once stopped pec too, at
     t = 0.079 s: the step integrated the walls' density, which nothing but the state check read;
-    it no longer does, Scheme.walls_evolve.)"""
-    if values["boundary"] == "repulsive":
-        return "boundary = repulsive"
-    return None
+    it no longer does, WallModel.integrates_density.)"""
+    return WallModel.from_params(values).unstable_with_pec()
 
 
-def _check_integrator(values):
+def check_integrator(values):
+    """Refuse pec with a wall model it goes unstable with (also when a resolved file is loaded)."""
     unstable = _unstable_with_pec(values)
     if values["integrator"] == "pec" and unstable:
         raise ParameterError("integrator", "pec", f"midpoint or auto with {unstable} (pec goes "
@@ -156,20 +156,21 @@ def _run_times(case, values):
                              f"at most t_end = {values['t_end']:g} s")
 
 
-def check_ranks(ranks, most, domain, radius):
-    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
-        raise ParameterError("ranks", ranks, "int >= 1", "expected a positive int, got")
-    if ranks > most:
-        lo, hi = domain.x_extent()
-        raise ParameterError(
-            "ranks", ranks,
-            f"at most {most} rank(s) for this case: every strip must be at least the neighbour "
-            f"radius {radius:.4g} m wide and the x extent is {hi - lo:.4g} m", "too many MPI ranks:")
+def check_ranks(ranks, limit=0):
+    """A rank count: an int >= 1, and at most ``limit`` where that is not 0 (the job service's), or a
+    ParameterError. What the domain allows (every strip a neighbour radius wide) is
+    ``solver.parallel.partition.check_ranks``."""
+    allowed = f"int in [1, {limit}]" if limit else "int >= 1"
+    if isinstance(ranks, bool) or not isinstance(ranks, int):
+        raise ParameterError("ranks", ranks, allowed, "expected int, got")
+    if ranks < 1 or (limit and ranks > limit):
+        raise ParameterError("ranks", ranks, allowed, "out of range:")
 
 
 def with_ranks(run: RunConfig, ranks: int) -> RunConfig:
     """The same configuration on another rank count (checked)."""
-    check_ranks(ranks, run.max_ranks, run.domain, run.radius)
+    check_ranks(ranks)
+    check_strips(ranks, run.domain, run.radius)
     return replace(run, ranks=ranks)
 
 

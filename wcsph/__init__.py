@@ -2,9 +2,11 @@
 
 Sub-commands come from the entry-point group ``wcsph.commands`` (``name = "module:register"``; the
 solver registers run, params, cases, bench, validate; the service registers serve), over the built-in
-table below (which serves when the distribution's metadata is not installed, or predates a command). ``register(subparsers)`` adds the command's
-parser and sets ``func``. The solver never imports the service, and `wcsph run` never loads FastAPI:
-a register function imports nothing heavy.
+table below (which serves when the distribution's metadata is not installed, or predates a command).
+``register(subparsers)`` adds the command's parser and sets ``func``: a function, or its
+'module:function' name, imported only when that command runs. The solver never imports the service,
+`wcsph run` never loads FastAPI, and no command loads the solver's numba or MPI modules but those that
+run it: a register function imports nothing heavy.
 """
 import argparse
 import os
@@ -43,13 +45,21 @@ def parser():
 def main(argv=None):
     args = parser().parse_args(argv)
     try:
-        return args.func(args)
+        return command(args.func)(args)
     except ParameterError as exc:
         error(exc)
         return EXIT_BAD_INPUT
     except (OSError, ValueError) as exc:  # unreadable config, bad TOML, unwritable output dir
         error(exc)
         return EXIT_BAD_INPUT
+
+
+def command(func):
+    """A parser's ``func``: the function itself, or imported from its 'module:function' name."""
+    if not isinstance(func, str):
+        return func
+    module, _, name = func.partition(":")
+    return getattr(import_module(module), name)
 
 
 def error(exc):

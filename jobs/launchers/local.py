@@ -1,4 +1,5 @@
-"""Runs ``mpiexec -n RANKS wcsph run CASE --out DIR --config params.toml`` on this machine.
+"""Runs ``mpiexec -n RANKS wcsph run CASE --out DIR --config params.toml`` on this machine (the job's
+resolved configuration: the solver loads it, resolving nothing again).
 
 The command runs under a small ``sh`` wrapper in a session of its own (so the service's signals and
 terminal never reach it, and it outlives a service crash). The wrapper records the exit code in the

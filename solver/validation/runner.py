@@ -11,8 +11,12 @@ import subprocess
 import time
 from pathlib import Path
 
+from solver.cases.registry import all_cases, get_case, names
 from solver.command import run_command
+from solver.config import resolve
 from solver.errors import ParameterError
+from solver.resolved import toml_value
+from solver.validation import report
 from solver.validation.checks import RunOutput, Setup, Verdict, format_value, judge
 
 
@@ -21,8 +25,6 @@ def selected_checks(case_names=None, quick=False, check_names=None) -> list:
     those named in ``check_names`` (NAME or CASE/NAME) when given.
 
     Raises ParameterError for a name that is not a case or not a check, or a case without checks."""
-    from solver.cases.registry import all_cases, get_case, names
-
     if not case_names:
         cases = all_cases()
     else:
@@ -66,14 +68,6 @@ def without(checks, skip_names) -> tuple[list, list]:
             [c for c in checks if {c.name, f"{c.case}/{c.name}"} & skip])
 
 
-def toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    return json.dumps(str(value))  # a TOML basic string is a JSON string
-
-
 def run_subprocess(case: str, setup, ranks: int, out: Path) -> RunOutput:
     """Run one set-up with `wcsph run` in a process of its own; its output in ``out.log``."""
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -113,8 +107,6 @@ def reused(case: str, setup, ranks: int, out: Path) -> RunOutput | None:
 def run_key(c, setup, default_ranks: int) -> tuple:
     """(case, overrides, ranks) with the overrides that equal the case's defaults left out, so that
     {} and {"resolution": 50} of a case whose default is 50 are one run."""
-    from solver.cases.registry import get_case
-
     defaults = {p.name: p.default for p in get_case(c.case, files=False).table()}
     overrides = tuple((k, v) for k, v in setup.overrides if k not in defaults or defaults[k] != v)
     return c.case, overrides, setup.ranks or default_ranks
@@ -152,8 +144,6 @@ def validate(checks, out, default_ranks=1, runner=run_subprocess, say=print, qui
     ``selection``: the checks as selected before the skips (default ``checks``), whose plan names
     the run folders, so that skipping a check does not rename the other runs' folders (which
     ``reuse`` looks in)."""
-    from solver.validation import report
-
     start = time.monotonic()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -203,8 +193,6 @@ def _line(c, verdict) -> str:
 
 def declared(case: str, name: str):
     """The check ``name`` that ``case`` declares."""
-    from solver.cases.registry import get_case
-
     found = {c.name: c for c in get_case(case, files=False).validation()}
     if name not in found:
         raise ParameterError("check", name, "one of " + ", ".join(found), f"{case} declares no such check:")
@@ -237,8 +225,6 @@ def _stale(summary: dict, case: str, setup, ranks: int) -> dict:
 
 def resolved_parameters(case: str, overrides: dict, ranks: int) -> dict:
     """Every parameter of a set-up as a run of it today would record them (solver.config.resolve)."""
-    from solver.config import resolve
-
     return dict(resolve(case, overrides, ranks=ranks).params)
 
 

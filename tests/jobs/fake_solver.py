@@ -76,7 +76,8 @@ def load(args):
     params = {}
     if args.config:
         with open(args.config, "rb") as fh:
-            params.update(tomllib.load(fh))
+            table = tomllib.load(fh)
+        params.update(table.get("parameters", table))  # a resolved configuration, or flat overrides
     for item in args.set:
         key, _, value = item.partition("=")
         params[key] = json.loads(value) if value[:1].isdigit() else value

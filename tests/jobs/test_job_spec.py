@@ -4,6 +4,7 @@ import tomllib
 import pytest
 
 from jobs.spec import BYTES_PER_GRID_POINT, BYTES_PER_PARTICLE, JobSpec, Limits, estimate_cost
+from solver import resolved
 from solver.config import resolve
 from solver.errors import ParameterError
 from solver.fields import grid_axes
@@ -21,11 +22,20 @@ def test_the_default_is_two_ranks():
     assert JobSpec.build("cavity").ranks == 2
 
 
-def test_the_toml_file_reads_back_as_the_same_overrides():
+def test_the_toml_file_is_the_resolved_configuration_with_the_overrides():
     params = {"resolution": 10, "t_end": 0.05, "nu": 1e-6, "kernel": "wendland_c2",
               "variable_h": True, "sound_speed": "auto"}
     spec = JobSpec.build("poiseuille", params)
-    assert tomllib.loads(spec.to_toml()) == params
+    run = resolved.from_table(tomllib.loads(spec.to_toml()), spec.ranks)
+    assert run == spec.run == resolve("poiseuille", params, spec.ranks)
+    assert {k: run.params[k] for k in params} == {**params, "sound_speed": run.c0}
+
+
+def test_a_spec_is_resolved_once(monkeypatch):
+    """build resolves; the job's folder (its file and job.json) reads what build resolved."""
+    spec = JobSpec.build("poiseuille", {"resolution": 10, "t_end": 0.05}, ranks=1)
+    monkeypatch.setattr("jobs.spec.resolve", lambda *args, **kwargs: pytest.fail("resolved again"))
+    assert spec.resolved()["resolution"] == 10 and "[derived]" in spec.to_toml()
 
 
 @pytest.mark.parametrize("case, params, key, words", [
