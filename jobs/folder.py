@@ -24,41 +24,30 @@ def check_job_id(job_id: object) -> str:
     return job_id
 
 
+class _InFolder:
+    """A path inside the job's folder, read as an attribute of the folder."""
+
+    def __init__(self, *parts: str):
+        self.parts = parts
+
+    def __get__(self, folder, owner=None):
+        return self if folder is None else folder.root.joinpath(*self.parts)
+
+
 class JobFolder:
+    # the job's resolved configuration (solver/resolved.py), which the solver loads as it is
+    params_toml = _InFolder("params.toml")
+    job_json = _InFolder("job.json")
+    log = _InFolder("log.txt")
+    results = _InFolder("results")  # the solver's --out directory
+    progress = _InFolder("results", "progress.json")
+    # written by the solver when its run ends (state, stopped_by, steps, time, ...)
+    summary = _InFolder("results", "summary.json")
+    # written by the launcher's wrapper when the solver ends, so that a restarted service can tell
+    exit_code_file = _InFolder("exit_code")
+
     def __init__(self, jobs_root: Path, job_id: str):
         self.root = Path(jobs_root) / check_job_id(job_id)
-
-    @property
-    def params_toml(self) -> Path:
-        """The job's resolved configuration (solver/resolved.py), which the solver loads as it is."""
-        return self.root / "params.toml"
-
-    @property
-    def job_json(self) -> Path:
-        return self.root / "job.json"
-
-    @property
-    def log(self) -> Path:
-        return self.root / "log.txt"
-
-    @property
-    def results(self) -> Path:
-        """The solver's ``--out`` directory."""
-        return self.root / "results"
-
-    @property
-    def progress(self) -> Path:
-        return self.results / "progress.json"
-
-    @property
-    def summary(self) -> Path:
-        """Written by the solver when its run ends (state, stopped_by, steps, time, ...)."""
-        return self.results / "summary.json"
-
-    @property
-    def exit_code_file(self) -> Path:
-        """Written by the launcher's wrapper when the solver ends, so a restarted service can tell."""
-        return self.root / "exit_code"
 
     def create(self, spec_toml: str, job_json: dict) -> None:
         self.root.mkdir(parents=True, exist_ok=False)

@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 from jobs.launchers.local import LocalLauncher, default_mpiexec
+from jobs.spec import JobSpec
 
 FAKE_SOLVER = Path(__file__).with_name("fake_solver.py")
 TEST_RANKS = 1  # the fake-solver tests count one process per job; the end-to-end test uses 2 ranks
@@ -14,6 +15,24 @@ TEST_RANKS = 1  # the fake-solver tests count one process per job; the end-to-en
 def fake_launcher(grace=2.0):
     return LocalLauncher(mpiexec=[default_mpiexec()], solver=[sys.executable, str(FAKE_SOLVER)],
                          grace=grace)
+
+
+def spec(t_end=0.1, **params):
+    """A short poiseuille job on TEST_RANKS ranks."""
+    return JobSpec.build("poiseuille", {"t_end": t_end, "output_interval": t_end, **params},
+                         ranks=TEST_RANKS)
+
+
+def state_of(queue, job_id):
+    return queue.store.get(job_id).state
+
+
+def run_to_end(queue, job_spec):
+    """Submit the job, start the queue and wait for the job's end: the job as it ended."""
+    job = queue.submit(job_spec)
+    queue.start()
+    wait_for(lambda: state_of(queue, job.id).terminal)
+    return queue.store.get(job.id)
 
 
 def wait_for(predicate, timeout=10.0, interval=0.02):

@@ -7,22 +7,12 @@ import time
 
 import pytest
 
-from fake_runs import TEST_RANKS, fake_launcher, processes_of, wait_for
+from fake_runs import fake_launcher, processes_of, run_to_end, spec, state_of, wait_for
 from jobs.job import State
 from jobs.launchers.base import Launcher
-from jobs.spec import JobSpec
 from jobs.store import Store
 
 pytestmark = pytest.mark.timeout(60)
-
-
-def spec(t_end=0.1, **params):
-    return JobSpec.build("poiseuille", {"t_end": t_end, "output_interval": t_end, **params},
-                         ranks=TEST_RANKS)
-
-
-def state_of(queue, job_id):
-    return queue.store.get(job_id).state
 
 
 # --- finding 4: a job stays "running" forever after a failed database write -------------------
@@ -115,20 +105,14 @@ def test_a_cancel_that_comes_after_the_run_has_finished_leaves_it_succeeded(make
 def test_a_solver_that_exits_0_without_a_summary_has_failed(make_queue, monkeypatch):
     monkeypatch.setenv("FAKE_SOLVER_NO_SUMMARY", "1")
     queue = make_queue()
-    job = queue.submit(spec(0.1))
-    queue.start()
-    wait_for(lambda: state_of(queue, job.id).terminal)
-    done = queue.store.get(job.id)
+    done = run_to_end(queue, spec(0.1))
     assert done.state is State.FAILED and done.exit_code == 0
     assert "no summary.json" in done.reason
 
 
 def test_a_run_stopped_by_max_steps_says_it_was_truncated(make_queue):
     queue = make_queue()
-    job = queue.submit(spec(30, max_steps=3))
-    queue.start()
-    wait_for(lambda: state_of(queue, job.id).terminal)
-    done = queue.store.get(job.id)
+    done = run_to_end(queue, spec(30, max_steps=3))
     assert done.state is State.SUCCEEDED
     assert "max_steps" in done.reason and "truncated" in done.reason
 

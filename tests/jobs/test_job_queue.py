@@ -2,7 +2,7 @@
 restart it neither loses a job nor runs one twice."""
 import pytest
 
-from fake_runs import TEST_RANKS, fake_launcher, processes_of, wait_for
+from fake_runs import fake_launcher, processes_of, run_to_end, spec, state_of, wait_for
 from jobs.job import Handle, State
 from jobs.launchers.local import LocalLauncher
 from jobs.queue import DataDirBusy, JobQueue
@@ -10,15 +10,6 @@ from jobs.spec import JobSpec
 from jobs.store import Store
 
 pytestmark = pytest.mark.timeout(60)
-
-
-def spec(t_end=0.1, **params):
-    return JobSpec.build("poiseuille", {"t_end": t_end, "output_interval": t_end, **params},
-                         ranks=TEST_RANKS)
-
-
-def state_of(queue, job_id):
-    return queue.store.get(job_id).state
 
 
 def all_terminal(queue):
@@ -80,10 +71,7 @@ def test_a_running_job_is_cancelled_with_all_its_processes(make_queue):
 
 def test_a_failed_job_keeps_the_solvers_error_as_its_reason(make_queue):
     queue = make_queue()
-    job = queue.submit(spec(0.1, resolution=13))
-    queue.start()
-    wait_for(lambda: state_of(queue, job.id).terminal)
-    failed = queue.store.get(job.id)
+    failed = run_to_end(queue, spec(0.1, resolution=13))
     assert failed.state is State.FAILED and failed.exit_code == 1
     assert "fake failure requested" in failed.reason
 
