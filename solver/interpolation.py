@@ -5,44 +5,56 @@
 The normalisation removes the kernel deficiency next to walls and free boundaries. Points with no
 particle within the support get NaN.
 """
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from solver.kernels import SUPPORT, norm, w
-from solver.neighbours import Grid, cell_of, sort_into_cells
+from solver.neighbours import Grid, neighbourhood_room, within
+
+
+class Carriers(NamedTuple):
+    """The particles that carry the values, as the compiled sums read them."""
+
+    x: np.ndarray       # positions (N, 2)
+    vol: np.ndarray     # volumes m/rho (N,)
+    values: np.ndarray  # the values (N, k)
+
+
+class Smoothing(NamedTuple):
+    """The kernel of the sums."""
+
+    h: float     # smoothing length
+    kernel: int  # kernel id (solver.kernels)
+    dim: int     # dimension
+
+
+def carriers(x, vol, values):
+    """:class:`Carriers` of contiguous float64 arrays; ``values`` (N,) or (N, k)."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    values = np.ascontiguousarray(np.asarray(values, dtype=np.float64).reshape(len(x), -1))
+    return Carriers(x, np.ascontiguousarray(vol, dtype=np.float64), values)
 
 
 @njit(cache=True)
-def _interpolate(points, x, vol, values, h, kernel, dim, origin, cell, ncx, ncy, order, start, out):
-    s = norm(kernel, dim)
-    nq = points.shape[0]
-    nv = values.shape[1]
+def _interpolate(points, src, kern, cells, out):
+    """The Shepard sums at each point over the particles in reach (``src`` sorted into ``cells``)."""
+    s = norm(kern.kernel, kern.dim)
+    reach = SUPPORT * kern.h
+    nv = src.values.shape[1]
     acc = np.zeros(nv)
-    for q in range(nq):
-        cx = int(np.floor((points[q, 0] - origin[0]) / cell))
-        cy = int(np.floor((points[q, 1] - origin[1]) / cell))
+    rows, dist = neighbourhood_room(cells)
+    for q in range(points.shape[0]):
+        count = within(cells, src.x, points[q, 0], points[q, 1], reach, rows, dist)
         acc[:] = 0.0
         sw = 0.0
-        for oy in range(-1, 2):
-            yy = cy + oy
-            if yy < 0 or yy >= ncy:
-                continue
-            for ox in range(-1, 2):
-                xx = cx + ox
-                if xx < 0 or xx >= ncx:
-                    continue
-                c = yy * ncx + xx
-                for a in range(start[c], start[c + 1]):
-                    j = order[a]
-                    dx = points[q, 0] - x[j, 0]
-                    dy = points[q, 1] - x[j, 1]
-                    r = (dx * dx + dy * dy) ** 0.5
-                    if r >= SUPPORT * h:
-                        continue
-                    wv = vol[j] * w(kernel, r, h, s, dim)
-                    sw += wv
-                    for k in range(nv):
-                        acc[k] += wv * values[j, k]
+        for t in range(count):
+            j = rows[t]
+            wv = src.vol[j] * w(kern.kernel, dist[t], kern.h, s, kern.dim)
+            sw += wv
+            for k in range(nv):
+                acc[k] += wv * src.values[j, k]
         for k in range(nv):
             out[q, k] = acc[k] / sw if sw > 0.0 else np.nan
 
@@ -50,62 +62,44 @@ def _interpolate(points, x, vol, values, h, kernel, dim, origin, cell, ncx, ncy,
 def interpolate(points, x, vol, values, h, kernel_id):
     """Values (N, k) carried by particles at x (N, 2) with volumes m/rho, at points (M, 2)."""
     points = np.ascontiguousarray(points, dtype=np.float64)
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    values = np.ascontiguousarray(np.atleast_2d(values.T).T, dtype=np.float64)
-    lower = np.minimum(points.min(axis=0), x.min(axis=0)) - SUPPORT * h
-    upper = np.maximum(points.max(axis=0), x.max(axis=0)) + SUPPORT * h
-    grid = Grid(lower, upper, SUPPORT * h)
-    n = x.shape[0]
-    cx = np.empty(n, dtype=np.int64)
-    cy = np.empty(n, dtype=np.int64)
-    cell_of(x, n, grid.origin, grid.cell, grid.shape[0], grid.shape[1], cx, cy)
-    order, start = sort_into_cells(cx, cy, np.arange(n, dtype=np.int64), *grid.shape)
-    out = np.empty((points.shape[0], values.shape[1]))
-    _interpolate(points, x, np.ascontiguousarray(vol, dtype=np.float64), values, float(h), kernel_id,
-                 2, grid.origin, grid.cell, grid.shape[0], grid.shape[1], order, start, out)
+    src = carriers(x, vol, values)
+    lower = np.minimum(points.min(axis=0), src.x.min(axis=0)) - SUPPORT * h
+    upper = np.maximum(points.max(axis=0), src.x.max(axis=0)) + SUPPORT * h
+    cells = Grid(lower, upper, SUPPORT * h).sort(src.x)[0]
+    out = np.empty((points.shape[0], src.values.shape[1]))
+    _interpolate(points, src, Smoothing(float(h), int(kernel_id), 2), cells, out)
     return out
 
 
 # --- the same sums, particle by particle (pieces of a snapshot in id order) ------------------------
 @njit(cache=True)
-def _scatter(points, porder, pstart, origin, cell, ncx, ncy, x, vol, values, h, kernel, dim, acc, sw):
-    """Add every particle's V_b f_b W and V_b W to the points within its support, particle after
-    particle: each point's sums run in the particles' order, whatever batches they come in."""
-    s = norm(kernel, dim)
-    nv = values.shape[1]
-    for j in range(x.shape[0]):
-        cx = int(np.floor((x[j, 0] - origin[0]) / cell))
-        cy = int(np.floor((x[j, 1] - origin[1]) / cell))
-        for oy in range(-1, 2):
-            yy = cy + oy
-            if yy < 0 or yy >= ncy:
-                continue
-            for ox in range(-1, 2):
-                xx = cx + ox
-                if xx < 0 or xx >= ncx:
-                    continue
-                c = yy * ncx + xx
-                for a in range(pstart[c], pstart[c + 1]):
-                    q = porder[a]
-                    dx = points[q, 0] - x[j, 0]
-                    dy = points[q, 1] - x[j, 1]
-                    r = (dx * dx + dy * dy) ** 0.5
-                    if r >= SUPPORT * h:
-                        continue
-                    wv = vol[j] * w(kernel, r, h, s, dim)
-                    sw[q] += wv
-                    for k in range(nv):
-                        acc[q, k] += wv * values[j, k]
+def _scatter(points, cells, src, kern, acc, sw):
+    """Add every particle's V_b f_b W and V_b W to the points within its support (``points``
+    sorted into ``cells``), particle after particle: each point's sums run in the particles'
+    order, whatever batches they come in."""
+    s = norm(kern.kernel, kern.dim)
+    reach = SUPPORT * kern.h
+    nv = src.values.shape[1]
+    rows, dist = neighbourhood_room(cells)
+    for j in range(src.x.shape[0]):
+        count = within(cells, points, src.x[j, 0], src.x[j, 1], reach, rows, dist)
+        for t in range(count):
+            q = rows[t]
+            wv = src.vol[j] * w(kern.kernel, dist[t], kern.h, s, kern.dim)
+            sw[q] += wv
+            for k in range(nv):
+                acc[q, k] += wv * src.values[j, k]
 
 
 @njit(cache=True)
-def _scatter_grid(xs, ys, x, vol, values, h, kernel, dim, acc, sw):
+def _scatter_grid(xs, ys, src, kern, acc, sw):
     """:func:`_scatter` onto the points of a regular grid (xs along x, ys along y, point iy * nx +
     ix): a particle's points in reach are an index box, no cell lists; the same sums, bitwise."""
-    s = norm(kernel, dim)
+    s = norm(kern.kernel, kern.dim)
+    x, vol, values = src.x, src.vol, src.values
     nv = values.shape[1]
     nx, ny = xs.shape[0], ys.shape[0]
-    reach = SUPPORT * h
+    reach = SUPPORT * kern.h
     sx = (xs[-1] - xs[0]) / (nx - 1) if nx > 1 else 1.0
     sy = (ys[-1] - ys[0]) / (ny - 1) if ny > 1 else 1.0
     for j in range(x.shape[0]):
@@ -122,7 +116,7 @@ def _scatter_grid(xs, ys, x, vol, values, h, kernel, dim, acc, sw):
                 if r >= reach:
                     continue
                 q = iy * nx + ix
-                wv = vol[j] * w(kernel, r, h, s, dim)
+                wv = vol[j] * w(kern.kernel, r, kern.h, s, kern.dim)
                 sw[q] += wv
                 for k in range(nv):
                     acc[q, k] += wv * values[j, k]
@@ -152,25 +146,17 @@ class ShepardSums:
             lower, upper = self.points.min(axis=0) - reach, self.points.max(axis=0) + reach
         else:
             lower, upper = np.zeros(2), np.ones(2) * reach
-        self.grid = Grid(lower, upper, reach)
-        cx = np.empty(m, dtype=np.int64)
-        cy = np.empty(m, dtype=np.int64)
-        cell_of(self.points, m, self.grid.origin, self.grid.cell, *self.grid.shape, cx, cy)
-        self.order, self.start = sort_into_cells(cx, cy, np.arange(m, dtype=np.int64), *self.grid.shape)
+        self.cells = Grid(lower, upper, reach).sort(self.points)[0]
 
     def add(self, x, vol, values):
         if len(x) == 0:
             return
-        values = np.ascontiguousarray(np.asarray(values, dtype=np.float64).reshape(len(x), -1))
+        src = carriers(x, vol, values)
+        kern = Smoothing(self.h, self.kernel_id, 2)
         if self.axes is not None:
-            _scatter_grid(*self.axes, np.ascontiguousarray(x, dtype=np.float64),
-                          np.ascontiguousarray(vol, dtype=np.float64), values, self.h, self.kernel_id, 2,
-                          self.acc, self.sw)
-            return
-        g = self.grid
-        _scatter(self.points, self.order, self.start, g.origin, g.cell, g.shape[0], g.shape[1],
-                 np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(vol, dtype=np.float64),
-                 values, self.h, self.kernel_id, 2, self.acc, self.sw)
+            _scatter_grid(*self.axes, src, kern, self.acc, self.sw)
+        else:
+            _scatter(self.points, self.cells, src, kern, self.acc, self.sw)
 
     def values(self):
         out = np.full(self.acc.shape, np.nan)

@@ -21,8 +21,11 @@ back to the Shepard value; points with no particle in reach get NaN, as in solve
 import numpy as np
 from numba import njit
 
+from solver.interpolation import Smoothing, carriers
 from solver.kernels import SUPPORT, norm, w
-from solver.neighbours import Grid, cell_of, sort_into_cells
+from solver.neighbours import Grid, neighbourhood_room, within
+from solver.particles import FLUID
+from solver.snapshots import as_snapshot
 
 # Smallest det(M) / (sum V W)^3 (dimensionless in h^4) at which the linear fit is trusted.
 SINGULAR = 1e-6
@@ -41,33 +44,28 @@ def _solve3(m, b):
 
 
 @njit(cache=True)
-def _interpolate(points, x, vol, values, h, kernel, dim, origin, cell, ncx, ncy, order, start, out):
-    s = norm(kernel, dim)
-    nv = values.shape[1]
+def _interpolate(points, src, kern, cells, out):
+    """The linear fit at each point over the particles in reach (``src`` sorted into ``cells``)."""
+    s = norm(kern.kernel, kern.dim)
+    h = kern.h
+    nv = src.values.shape[1]
     m = np.zeros((3, 3))
     rhs = np.zeros((nv, 3))
+    rows, dist = neighbourhood_room(cells)
     for q in range(points.shape[0]):
-        cx = int(np.floor((points[q, 0] - origin[0]) / cell))
-        cy = int(np.floor((points[q, 1] - origin[1]) / cell))
+        count = within(cells, src.x, points[q, 0], points[q, 1], SUPPORT * h, rows, dist)
         m[:, :] = 0.0
         rhs[:, :] = 0.0
-        for yy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for xx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = yy * ncx + xx
-                for a in range(start[c], start[c + 1]):
-                    j = order[a]
-                    dx = x[j, 0] - points[q, 0]
-                    dy = x[j, 1] - points[q, 1]
-                    r = (dx * dx + dy * dy) ** 0.5
-                    if r >= SUPPORT * h:
-                        continue
-                    wv = vol[j] * w(kernel, r, h, s, dim)
-                    basis = (1.0, dx / h, dy / h)  # in units of h: M stays well scaled
-                    for u in range(3):
-                        for t in range(3):
-                            m[u, t] += wv * basis[u] * basis[t]
-                        for k in range(nv):
-                            rhs[k, u] += wv * basis[u] * values[j, k]
+        for t in range(count):
+            j = rows[t]
+            wv = src.vol[j] * w(kern.kernel, dist[t], h, s, kern.dim)
+            # in units of h: M stays well scaled
+            basis = (1.0, (src.x[j, 0] - points[q, 0]) / h, (src.x[j, 1] - points[q, 1]) / h)
+            for u in range(3):
+                for t2 in range(3):
+                    m[u, t2] += wv * basis[u] * basis[t2]
+                for k in range(nv):
+                    rhs[k, u] += wv * basis[u] * src.values[j, k]
         sw = m[0, 0]
         for k in range(nv):
             if sw <= 0.0:
@@ -84,23 +82,16 @@ def interpolate_linear(points, x, vol, values, h, kernel_id):
     """Values (N, k) carried by particles at x (N, 2) with volumes V, at points (M, 2), by the
     linear moving-least-squares fit; returns (M, k)."""
     points = np.ascontiguousarray(points, dtype=np.float64)
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    values = np.ascontiguousarray(np.atleast_2d(values.T).T, dtype=np.float64)
+    src = carriers(x, vol, values)
     cell = SUPPORT * h
     # The cells on one lattice through the origin, whatever the particles and points: a point's sums
     # then run over the same cells in the same order for any selection that holds its neighbours,
     # so the fit at a point does not depend on which other points were asked for with it.
-    lower = np.floor((np.minimum(points.min(axis=0), x.min(axis=0)) - cell) / cell) * cell
-    upper = np.maximum(points.max(axis=0), x.max(axis=0)) + cell
-    grid = Grid(lower, upper, cell)
-    n = x.shape[0]
-    cx = np.empty(n, dtype=np.int64)
-    cy = np.empty(n, dtype=np.int64)
-    cell_of(x, n, grid.origin, grid.cell, grid.shape[0], grid.shape[1], cx, cy)
-    order, start = sort_into_cells(cx, cy, np.arange(n, dtype=np.int64), *grid.shape)
-    out = np.empty((points.shape[0], values.shape[1]))
-    _interpolate(points, x, np.ascontiguousarray(vol, dtype=np.float64), values, float(h), kernel_id,
-                 2, grid.origin, grid.cell, grid.shape[0], grid.shape[1], order, start, out)
+    lower = np.floor((np.minimum(points.min(axis=0), src.x.min(axis=0)) - cell) / cell) * cell
+    upper = np.maximum(points.max(axis=0), src.x.max(axis=0)) + cell
+    cells = Grid(lower, upper, cell).sort(src.x)[0]
+    out = np.empty((points.shape[0], src.values.shape[1]))
+    _interpolate(points, src, Smoothing(float(h), int(kernel_id), 2), cells, out)
     return out
 
 
@@ -108,9 +99,6 @@ def fluid_near(snap, point_sets, h):
     """The fluid particles within reach (the support 2 h) of the bounding box of any of
     ``point_sets``: (x (N, 2), V (N,), velocity (N, 2)), rows in id order. ``snap``: a
     solver.snapshots.Snapshot (its pieces are read once, and only these rows are kept) or a dict."""
-    from solver.particles import FLUID
-    from solver.snapshots import as_snapshot
-
     reach = SUPPORT * h
     boxes = [(np.min(p, axis=0) - reach, np.max(p, axis=0) + reach) for p in point_sets if len(p)]
 

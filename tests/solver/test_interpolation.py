@@ -7,7 +7,7 @@ and NaN where no particle lies within the support 2h.
 import numpy as np
 import pytest
 
-from solver.interpolation import interpolate
+from solver.interpolation import ShepardSums, interpolate
 from solver.kernels import CUBIC_SPLINE, SUPPORT, WENDLAND_C2
 from solver.particles import grid_points
 
@@ -24,6 +24,15 @@ def linear(p):
     return 0.3 + 1.7 * p[:, 0] - 0.9 * p[:, 1]
 
 
+def random_cloud(seed, n, points, margin):
+    """n particles at random in the unit square, volumes of about 1/n, and ``points`` random points
+    in the square widened by ``margin`` on each side."""
+    rng = np.random.RandomState(seed)
+    x = rng.uniform(0.0, 1.0, (n, 2))
+    vol = rng.uniform(0.5, 1.5, n) * 1e-2 / (n // 100)
+    return x, vol, rng.uniform(-margin, 1.0 + margin, (points, 2))
+
+
 def interior(points, x, h):
     """Points at least a full support 2h inside the lattice's outer rows."""
     lo = x.min(axis=0) + SUPPORT * h
@@ -37,10 +46,7 @@ def test_constant_is_reproduced(name):
     volumes, points near the edge of the cloud included): f = 1 exactly, since the numerator is
     then the very same floating-point sum as the denominator; other constants to round-off."""
     kernel, hdx = KERNELS[name]
-    rng = np.random.RandomState(0)
-    x = rng.uniform(0.0, 1.0, (300, 2))
-    vol = rng.uniform(0.5, 1.5, 300) * 1e-2 / 3
-    pts = rng.uniform(-0.05, 1.05, (200, 2))
+    x, vol, pts = random_cloud(0, 300, 200, 0.05)
     h = hdx * 0.06
     values = np.column_stack([np.ones(300), np.full(300, -3.7), np.full(300, 1e5)])
     out = interpolate(pts, x, vol, values, h, kernel)
@@ -164,13 +170,8 @@ def test_sums_particle_by_particle_match_the_cell_order_sums_and_do_not_depend_o
     """ShepardSums (the outputs' form: particles added in id order, a piece at a time) gives the
     interpolation of ``interpolate`` to round-off, NaN at the same points, and bitwise the same
     values whatever batches the particles come in."""
-    from solver.interpolation import ShepardSums
-
     kernel, hdx = KERNELS[name]
-    rng = np.random.RandomState(3)
-    x = rng.uniform(0.0, 1.0, (500, 2))
-    vol = rng.uniform(0.5, 1.5, 500) * 1e-2 / 5
-    pts = rng.uniform(-0.1, 1.1, (300, 2))
+    x, vol, pts = random_cloud(3, 500, 300, 0.1)
     h = hdx * 0.05
     values = np.column_stack([linear(x), np.sin(3 * x[:, 0])])
     whole = ShepardSums(pts, 2, h, kernel)
