@@ -7,6 +7,11 @@ from __future__ import annotations
 import argparse
 import logging
 
+import uvicorn
+
+from service.app import create_app
+from service.guard import ConnectionGauge
+from service.server import MAX_HEADER_BYTES, protocol_class
 from service.settings import Settings
 
 DEFAULT_HOST = "127.0.0.1"
@@ -14,12 +19,6 @@ DEFAULT_PORT = 8000
 
 
 def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, settings: Settings | None = None) -> None:
-    import uvicorn
-
-    from service.app import create_app
-    from service.guard import ConnectionGauge
-    from service.server import MAX_HEADER_BYTES, protocol_class
-
     # The queue's own messages (job started / finished / re-attached) beside uvicorn's.
     logging.basicConfig(level=logging.INFO, format="%(levelname)s:     %(name)s: %(message)s")
 
@@ -32,6 +31,12 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, settings: Settings
                 timeout_keep_alive=settings.keep_alive,
                 limit_concurrency=settings.max_connections + 16,
                 h11_max_incomplete_event_size=MAX_HEADER_BYTES)
+
+
+def cmd_serve(args) -> int:
+    """`wcsph serve` (service/cli.py's parser)."""
+    serve(args.host, args.port)
+    return 0
 
 
 def main(argv: list[str] | None = None) -> None:

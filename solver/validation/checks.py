@@ -122,7 +122,7 @@ class RunOutput:
         return self.summary["figures"]
 
     def profiles(self):
-        import xarray as xr
+        import xarray as xr  # heavy: only the checks that read profiles.nc load it
 
         with xr.open_dataset(self.out / "profiles.nc", engine="h5netcdf") as ds:
             return ds.load()
