@@ -21,6 +21,8 @@ import os
 
 import numpy as np
 
+from solver.parallel.strips import mpi
+
 PIECE_ROWS = int(os.environ.get("WCSPH_PIECE_ROWS", "65536"))
 
 
@@ -65,8 +67,6 @@ class PieceStream:
             raise ValueError(f"piece_rows must be at least 1, not {self.piece_rows}")
         end = rows.end()
         if comm is not None:
-            from solver.parallel.strips import mpi
-
             end = comm.allreduce(end, op=mpi().MAX)
         self.pieces = -(-end // self.piece_rows)
         self.rank = 0 if comm is None else comm.Get_rank()
@@ -106,8 +106,6 @@ class PieceStream:
         recv = np.empty((int(counts.sum()), width))
         sizes = counts * width
         offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        from solver.parallel.strips import mpi
-
         self.comm.Gatherv(send, [recv, (sizes, offsets), mpi().DOUBLE], root=0)
         self.largest_received = max(self.largest_received, int(counts.sum() - len(mine)))
         del send

@@ -34,10 +34,12 @@ import atexit
 import os
 import sys
 import time as clock
+import traceback
 from functools import cached_property
 
 import numpy as np
 
+from solver.checks import Unstable
 from solver.errors import ParameterError
 from solver.halo import ALL_FIELDS, gather_rows, image_rows, image_shifts, scatter_rows
 from solver.parallel.packing import offsets, pack, unpack
@@ -49,6 +51,7 @@ TAG = 7
 
 
 def mpi():
+    """mpi4py's MPI module: imported on first use, since importing it initialises MPI."""
     from mpi4py import MPI
 
     return MPI
@@ -336,8 +339,6 @@ class Strips:
         self.seconds["reduce"] += clock.perf_counter() - t0
         if flags[1]:
             failing = self.size - int(flags[1])
-            from solver.checks import Unstable
-
             mine = None if error is None else (error.reason, error.step, error.time, error.particle_id,
                                                 tuple(float(c) for c in error.position), error.density)
             error = Unstable(*self.comm.bcast(mine, root=failing))  # the failure path only
@@ -379,8 +380,6 @@ def guarded(fn, *args, **kwargs):
     except ParameterError:
         raise
     except BaseException as exc:  # noqa: BLE001 - every failure must end the run
-        import traceback
-
         MPI = mpi()
         rank = MPI.COMM_WORLD.Get_rank()
         expected = isinstance(exc, (OSError, ValueError))  # as the CLI's exit 2

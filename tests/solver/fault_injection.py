@@ -17,20 +17,20 @@ import sys
 
 import numpy as np
 
+from solver.integrator import INTEGRATORS
+from solver.parallel.strips import Strips, world_from_environment
+from wcsph import main as wcsph_main
+
 
 def install_borders(environ=os.environ):
     fractions = environ.get("WCSPH_TEST_BORDERS")
     if fractions:
-        from solver.parallel.strips import Strips
-
         Strips.initial_borders = [float(f) for f in fractions.split(",")]
 
 
 def install_failure(environ=os.environ):
     """Wrap every integrator's step so that this rank fails after step WCSPH_TEST_FAIL_STEP."""
     target = environ.get("WCSPH_TEST_FAIL_RANK")
-    from solver.parallel.strips import world_from_environment
-
     rank, _ = world_from_environment()
     if target is None or int(target) != rank:
         return
@@ -38,7 +38,6 @@ def install_failure(environ=os.environ):
     mode = environ.get("WCSPH_TEST_FAIL_MODE", "raise")
     if mode not in ("raise", "unstable", "kill"):
         raise SystemExit(f"fault_injection: unknown WCSPH_TEST_FAIL_MODE {mode!r}")
-    from solver.integrator import INTEGRATORS
 
     def failing(inner):
         def step(self, dt_max):
@@ -57,19 +56,10 @@ def install_failure(environ=os.environ):
         integrator.step = failing(integrator.step)
 
 
-def command_line():
-    """The `wcsph` console script's main (the solver's command line)."""
-    try:
-        from wcsph import main as wcsph_main
-    except ImportError:  # a tree without the `wcsph` entry package
-        from solver.cli import main as wcsph_main
-    return wcsph_main
-
-
 def main(argv=None):
     install_borders()
     install_failure()
-    return command_line()(sys.argv[1:] if argv is None else argv)
+    return wcsph_main(sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":

@@ -14,14 +14,21 @@ It resolves the case for the rank count, builds the model (MPI strips on several
 borders, fractions of the period, instead of balanced ones), runs it with its integrator to ``max_steps``
 and rank 0 writes the last snapshot (rows sorted by id) and the decomposition to OUT.npz.
 """
+import importlib
 import json
 import sys
 
 import numpy as np
 
+from solver.cases.base import Case
+from solver.config import resolve
 from solver.domain import Domain
+from solver.integrator import INTEGRATORS
+from solver.parallel.strips import Strips, guarded, world_from_environment
 from solver.params import Param
 from solver.particles import FLUID, Particles, grid_points
+from solver.setup import build
+from solver.simulation import Simulation
 
 NAME = "periodic_vortex"
 PARAMS = (
@@ -56,10 +63,6 @@ def estimate(params, geom):
 
 def the_case():
     """This module as a Case (imported by its name: run as a script it is also ``__main__``)."""
-    import importlib
-
-    from solver.cases.base import Case
-
     name = "tests.solver.periodic_case"
     return Case(importlib.import_module(name), name)
 
@@ -74,12 +77,6 @@ def _value(text):
 
 
 def main(argv):
-    from solver.config import resolve
-    from solver.integrator import INTEGRATORS
-    from solver.parallel.strips import Strips, world_from_environment
-    from solver.setup import build
-    from solver.simulation import Simulation
-
     out, rest = argv[0], argv[1:]
     flags = [a for a in rest if a.startswith("--")]
     force_strips = "--strips" in flags
@@ -104,8 +101,6 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    from solver.parallel.strips import guarded, world_from_environment
-
     if world_from_environment()[1] > 1:
         sys.exit(guarded(main, sys.argv[1:]))
     sys.exit(main(sys.argv[1:]))
