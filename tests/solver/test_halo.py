@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from solver.domain import Domain
-from solver.halo import PeriodicImages, image_rows, image_shifts
+from solver.halo import PeriodicImages, gather_rows, image_rows, image_shifts, scatter_rows
 from solver.parallel.strips import BAND_MARGIN, Strips
 from solver.particles import FLUID, Particles
 
@@ -251,8 +251,6 @@ def test_compiled_row_copies_are_the_numpy_copies_bit_for_bit():
     """gather_rows/scatter_rows (the MPI refresh's copies): ids, kinds and values exact through the
     float64 buffer, and an image's position is the owner's plus the shift along periodic axes
     only (the sum PeriodicImages computes)."""
-    from solver.halo import gather_rows, scatter_rows
-
     rng = np.random.default_rng(5)
     n, n_halo = 50, 12
     ids = np.concatenate([rng.choice(2**53, n, replace=False), np.zeros(n_halo, dtype=np.int64)])
