@@ -23,6 +23,8 @@ import h5py
 import numpy as np
 
 from solver.errors import ParameterError
+from solver.snapshots import Snapshot, of_columns
+from solver.writers.atomic import atomic_write
 
 NAME = "checkpoint.h5"
 FORMAT_VERSION = 2  # 2: the rates of the last evaluation (acc, drho), for integrator = pec
@@ -40,9 +42,6 @@ def write(path, arrays, state):
     """Write the checkpoint (``arrays``: name -> array, rows sorted by id, or a
     solver.snapshots.Snapshot of those columns whose pieces fill the datasets in turn; ``state``:
     JSON-able). Chunks of a piece's rows: each piece fills whole chunks, checksummed once."""
-    from solver.output import atomic_write
-    from solver.snapshots import Snapshot, of_columns
-
     rows = arrays if isinstance(arrays, Snapshot) else of_columns(arrays)
 
     def write_file(tmp):

@@ -1,9 +1,11 @@
 """The state checks that run after every step (always on): a run that goes unstable stops with the
-step, the time and the particle, instead of writing garbage."""
+step, the time and the particle, instead of writing garbage. :class:`StateCheckCallback` is the
+simulation's first callback, every step (solver/simulation.py)."""
 import numpy as np
 from numba import njit
 
 from solver.neighbours import max_displacement
+from solver.phases import clock
 
 OK, NOT_FINITE, ESCAPED, DENSITY = 0, 1, 2, 3
 REASONS = {NOT_FINITE: "non-finite position, velocity or density",
@@ -72,3 +74,31 @@ class StateCheck:
             raise Unstable(REASONS[code], step, time, int(p.id[row]), tuple(p.x[row]),
                            float(p.rho[row]))
         return moved
+
+
+class StateCheckCallback:
+    """The state check of every step, and the stop request, agreed by every rank (one reduction
+    per step), so that all ranks stop at the same step, with the failing rank's message; the same
+    reduction carries the largest displacement since the lists were built (the next step's
+    rebuild test) and, where the integrator knows it already, the next step's size limit. It
+    times itself (phases ``state_check`` and ``reductions``)."""
+
+    def __init__(self, model, band):
+        self.check = StateCheck(model.domain, model.scheme.rho0, band)
+
+    def __call__(self, sim):
+        model = sim.model
+        error, timer, moved = None, model.timer, 0.0
+        t = clock()
+        try:
+            moved = self.check(model, sim.step, sim.time)  # with the displacement
+        except Unstable as exc:
+            error = exc
+        limit = sim.integrator.next_step_limit()  # the next dt, where already known (pec)
+        t = timer.lap("state_check", t)
+        sim.stop_agreed, error, moved, limit = model.halo.agree(sim.stop_requested, error, moved, limit)
+        timer.lap("reductions", t)
+        if error is not None:
+            raise error
+        model.agreed_displacement = moved  # the next step's rebuild test, for these positions
+        sim.integrator.agreed_step_limit(limit)

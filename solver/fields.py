@@ -15,9 +15,11 @@ support of either end (and of the corners, doubly periodic) are added, so the su
 the ends. Grid points with no fluid particle in reach (inside a wall or an obstacle) hold NaN.
 """
 import numpy as np
+import xarray as xr
 
-from solver.kernel_ids import SUPPORT
-from solver.particles import FLUID
+from solver.grid import grid_axes, grid_points_per_length  # noqa: F401 - the cases read them here
+from solver.snapshot_folds import Interpolation
+from solver.snapshots import as_snapshot
 
 FIELD_NAMES = ("u", "v", "p", "rho")
 FIELD_ATTRS = {
@@ -28,63 +30,11 @@ FIELD_ATTRS = {
 }
 
 
-def grid_points_per_length(params):
-    """Grid points across ``length``: fields_resolution, or the particle resolution when it is 0."""
-    n = int(params.get("fields_resolution", 0) or 0)
-    return n if n > 0 else int(params["resolution"])
-
-
-def grid_axes(params, domain):
-    """The cell-centred grid coordinates (xs, ys) in m, as described in the module docstring."""
-    length = float(params["length"])
-    n = grid_points_per_length(params)
-    axes = []
-    for d in range(2):
-        lo, hi = float(domain.fluid_lower[d]), float(domain.fluid_upper[d])
-        count = max(1, int(round((hi - lo) * n / length)))
-        axes.append(lo + (np.arange(count) + 0.5) * (hi - lo) / count)
-    return axes[0], axes[1]
-
-
-def fluid_particles(snap, h, domain=None):
-    """Positions, volumes m/rho and rows of the fluid particles, with their periodic images along
-    the periodic axes of ``domain`` (rows then repeat, so index the snapshot's arrays with them)."""
-    x, vol, rows, originals = fluid_sources(snap, h, domain)
-    if originals == 0:
-        raise ValueError("snapshot holds no fluid particles to interpolate")
-    return x, vol, rows
-
-
-def fluid_sources(piece, h, domain=None):
-    """:func:`fluid_particles` of some rows (a piece of a snapshot), and how many fluid rows they
-    hold; none is no error here."""
-    rows = np.flatnonzero(np.asarray(piece["kind"]) == FLUID)
-    originals = rows.size
-    x = np.asarray(piece["position"], dtype=np.float64)[rows].copy()
-    for d in range(x.shape[1]):
-        period = None if domain is None else domain.period(d)
-        if period is None:
-            continue
-        lo = float(domain.fluid_lower[d])
-        x[:, d] = lo + np.mod(x[:, d] - lo, period)
-        reach = SUPPORT * h
-        low = x[:, d] < lo + reach
-        high = x[:, d] >= lo + period - reach
-        shift = np.zeros(x.shape[1])
-        shift[d] = period
-        x = np.concatenate([x, x[low] + shift, x[high] - shift])
-        rows = np.concatenate([rows, rows[low], rows[high]])
-    vol = np.asarray(piece["mass"], dtype=np.float64)[rows] / np.asarray(piece["density"])[rows]
-    return x, vol, rows, originals
-
-
 def interpolate_fluid(snap, points, kernel_id, h, domain=None, names=FIELD_NAMES, axes=None):
     """Fields ``names`` (from u, v, p, rho) of the fluid particles at ``points`` (M, 2): dict of (M,).
 
     ``snap``: a solver.snapshots.Snapshot (or a dict of whole columns); the sums run over its
     pieces in id order, so the result is the same on any rank count (solver/snapshots.py)."""
-    from solver.snapshots import as_snapshot
-
     return as_snapshot(snap).interpolate_fluid(points, kernel_id, h, domain, names, axes)
 
 
@@ -93,8 +43,17 @@ def grid_fields(snap, run):
 
     Returns dict(x=(nx,), y=(ny,), u=, v=, p=, rho= (ny, nx) arrays indexed [y, x]), SI units.
     """
+    return grid_frame(as_snapshot(snap).fold(grid_fold(run)), run)
+
+
+def grid_fold(run):
+    """The fold (solver/snapshot_folds.py) of :func:`grid_fields`' sums."""
+    return Interpolation(None, run.kernel_id, run.h0, run.domain, FIELD_NAMES, grid_axes(run.params, run.domain))
+
+
+def grid_frame(values, run):
+    """:func:`grid_fields`' dict from the values of :func:`grid_fold`."""
     xs, ys = grid_axes(run.params, run.domain)
-    values = interpolate_fluid(snap, None, run.kernel_id, run.h0, run.domain, axes=(xs, ys))
     out = {"x": xs, "y": ys}
     out.update({name: values[name].reshape(len(ys), len(xs)) for name in FIELD_NAMES})
     return out
@@ -102,8 +61,6 @@ def grid_fields(snap, run):
 
 def fields_dataset(times, frames, params_json, attrs=None):
     """The ``fields.nc`` Dataset from the per-snapshot ``grid_fields`` dicts ``frames`` at ``times``."""
-    import xarray as xr
-
     first = frames[0]
     data = {name: (("time", "y", "x"), np.stack([f[name] for f in frames]), FIELD_ATTRS[name])
             for name in FIELD_NAMES}

@@ -1,4 +1,5 @@
-"""The run's output files: one writer, :class:`Outputs`, and the contract it keeps (format version 2).
+"""The run's output files: the snapshot files' writers, :class:`Outputs`, and the contract they keep
+(format version 2). One writer per file (solver/writers/): each snapshot streams once to all of them.
 
 Every file below lies in the output directory DIR. SI units throughout unless a name says otherwise.
 Appending a snapshot writes that snapshot only: the bytes written per snapshot do not grow with the
@@ -44,7 +45,8 @@ number of snapshots before it. The writer receives the rows in bounded pieces in
 
 ``checkpoint.h5`` - what `wcsph run --resume DIR` continues from (``solver/checkpoint.py``).
 
-PNG figures (written by ``finish``): the case's (``Case.plots``), e.g. ``cavity_centrelines.png``.
+PNG figures (written at the end, solver/writers/summary_json.py): the case's (``Case.plots``), e.g.
+``cavity_centrelines.png``.
 
 Atomicity: a snapshot file, the particles.h5 index, the first write of each NetCDF file, the PNGs,
 the checkpoint and summary.json are first written under a hidden temporary name in their folder
@@ -54,60 +56,27 @@ snapshot): a reader sees every completed snapshot while the run goes on; a kill 
 append can damage them, and `--resume` rewrites them from the particle snapshots.
 """
 import json
-import math
-import os
-import time
+import time as clock
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
-from solver import vtkhdf
-from solver.fields import fields_dataset, grid_fields
-from solver.particle_files import COLUMNS, INDEX as PARTICLES, ParticleFiles
-from solver.timeseries import TimeSeriesFile
+from solver.one_pass import Ended, one_pass
+from solver.particle_files import COLUMNS
+from solver.snapshots import FileSnapshot, as_snapshot
+from solver.writers.atomic import atomic_write, write_json_atomic  # noqa: F401 - the writers' helpers, here too
+from solver.writers.atomic import plain
+from solver.writers.fields_nc import FIELDS, FieldsWriter
+from solver.writers.particles_h5 import ParticlesWriter
+from solver.writers.particles_vtkhdf import VTKHDF, VtkhdfWriter
+from solver.writers.profiles_nc import PROFILES, ProfilesWriter
+from solver.writers.summary_json import SUMMARY, publish
 
-FIELDS, PROFILES, SUMMARY, VTKHDF = "fields.nc", "profiles.nc", "summary.json", vtkhdf.NAME
 FORMAT_VERSION = 2
-
-
-def _temporary(final):
-    final = Path(final)
-    return final.with_name(f".{final.name}.tmp")
-
-
-def _fsync(path):
-    with open(path, "rb") as fh:
-        os.fsync(fh.fileno())
-
-
-def atomic_write(final, write):
-    """Call ``write(tmp_path)`` and move the result onto ``final``; on failure remove the temporary."""
-    final = Path(final)
-    tmp = _temporary(final)
-    try:
-        write(tmp)
-        _fsync(tmp)  # the bytes are on disk before the name points at them
-        os.replace(tmp, final)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return final
-
-
-def _plain(obj):
-    """``obj`` with numpy values as Python ones and non-finite floats as None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
+CHECKPOINT = "checkpoint.h5"  # solver.checkpoint.NAME (a fresh run removes an earlier run's)
 
 
 def check_snapshot(snap):
@@ -126,22 +95,23 @@ def check_snapshot(snap):
 
 
 class Outputs:
-    """Appends each snapshot to particles.h5, particles.vtkhdf, fields.nc and profiles.nc, and
-    writes summary.json and the figures at the end (see the module docstring for the contents)."""
+    """The snapshot files: each snapshot to particles.h5, particles.vtkhdf, fields.nc and
+    profiles.nc in one pass over its pieces; summary.json and the figures at ``finish`` (see the
+    module docstring for the contents)."""
 
     def __init__(self, out_dir, run, version, keep=0):
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.run = run  # solver.config.RunConfig
-        self.case, self.params, self.version = run.case_name, dict(run.params), str(version)
-        self.kernel_id, self.h, self.dx = int(run.kernel_id), float(run.h0), float(run.dx)
-        self.params_json = json.dumps(_plain(self.params), sort_keys=True)
-        self.attrs = {"case": self.case, "version": self.version, "kernel_id": self.kernel_id,
-                      "smoothing_length": self.h, "particle_spacing": self.dx,
-                      "format_version": FORMAT_VERSION}
-        self.particles = ParticleFiles(self.dir, {"parameters": self.params_json, **self.attrs})
-        self.fields = TimeSeriesFile(self.dir / FIELDS)
-        self.profiles = TimeSeriesFile(self.dir / PROFILES)
+        case, params_json = run.case_name, json.dumps(plain(dict(run.params)), sort_keys=True)
+        base = {"case": case, "version": str(version), "kernel_id": int(run.kernel_id),
+                "smoothing_length": float(run.h0), "particle_spacing": float(run.dx),
+                "format_version": FORMAT_VERSION}
+        with_parameters = {"parameters": params_json, **base}
+        self.particles = ParticlesWriter(self.dir, with_parameters)
+        self.vtkhdf = VtkhdfWriter(self.dir, with_parameters)
+        self.fields = FieldsWriter(self.dir, run, with_parameters)
+        self.profiles = ProfilesWriter(self.dir, run, {"case": case, "parameters": params_json, **base})
         self._written = []
         self._finished = False
         self.phase_seconds = []
@@ -155,90 +125,64 @@ class Outputs:
         """A fresh output folder, or the first ``keep`` snapshots of a run being resumed: the
         derived files are rewritten from those snapshots (bitwise what the first run wrote)."""
         # An earlier run's summary says nothing of this one (a job's state is read from it).
-        stale = (FIELDS, PROFILES, VTKHDF, SUMMARY) + (() if keep else ("checkpoint.h5",))
-        for name in stale:
+        for name in (SUMMARY,) + (() if keep else (CHECKPOINT,)):
             (self.dir / name).unlink(missing_ok=True)
-        self.particles.start(keep)
-        self._note(self.dir / PARTICLES)
-        from solver.snapshots import FileSnapshot
-
+        for writer in (self.particles, self.vtkhdf, self.fields, self.profiles):
+            writer.start(keep)
+        self._note(self.particles.index)
         for k in range(keep):
-            self._derived(FileSnapshot(self.particles.path(k)))
+            self._pass(FileSnapshot(self.particles.path(k)), with_particles=False)
 
     # -- per snapshot -------------------------------------------------------------------------------
     def snapshot(self, snap):
         """Append one output time to every data file; returns the snapshot's own file. ``snap``: a
         solver.snapshots.Snapshot (its rows come in pieces) or a dict of whole columns. The wall
         seconds of each part go to ``phase_seconds`` (one dict per snapshot)."""
-        from solver.snapshots import as_snapshot
-
         if self._finished:
             raise RuntimeError("snapshot() after finish()")
         if isinstance(snap, dict):
             check_snapshot(snap)
-        snap = as_snapshot(snap)
         self.phase_seconds.append({})
-        index = self._derived(snap, self.particles.append)
-        return self.particles.path(index)
+        return self._pass(as_snapshot(snap), with_particles=True)
 
-    def _derived(self, snap, particles=None):
+    def _pass(self, snap, with_particles):
         """Every file's share of one snapshot from ONE pass over its pieces (solver/one_pass.py):
-        the particle file (``particles``: ParticleFiles.append, or None on resume, where the
-        snapshot is that file), the VTKHDF step, the fields' and the profiles' sums; then the
-        NetCDF appends. Returns what ``particles`` returned. Each consumer's own seconds go to
-        ``phase_seconds`` and the whole pass (the pieces' gather included) as ``pass``."""
-        from solver.one_pass import one_pass
-
-        consumers = {} if particles is None else {"particles": particles}
-        after = None if particles is None else "particles"
-        consumers.update(vtkhdf=lambda s: self._vtkhdf_step(s, after),
-                         fields=lambda s: grid_fields(s, self.run),
-                         profiles=lambda s: self.run.case.profiles(s, self.run))
+        the particle file (left out on resume, where the snapshot is that file), the VTKHDF step,
+        the fields' and the profiles' sums; then the NetCDF appends. Returns the particle file's
+        path (None without it). Each writer's own seconds go to ``phase_seconds`` and the whole
+        pass (the pieces' gather included) as ``pass``."""
+        consumers = {"particles": self.particles.write} if with_particles else {}
+        after = Ended("particles") if with_particles else None
+        consumers.update(vtkhdf=partial(self.vtkhdf.write, after=after), fields=self.fields.write,
+                         profiles=self.profiles.write)
         with self._phase("pass"):
             results, seconds, rounds = one_pass(snap, consumers)
         if self.phase_seconds:
             self.phase_seconds[-1].update(seconds, rounds=rounds)
-        times = np.asarray([float(snap["time"])])
+        time = float(snap["time"])
         with self._phase("netcdf"):
-            self.fields.append(fields_dataset(times, [results["fields"]], self.params_json, self.attrs))
-            profiles = self.run.case.profiles_dataset(times, [results["profiles"]], self.run)
-            profiles.attrs.update({"case": self.case, "parameters": self.params_json, **self.attrs})
-            self.profiles.append(profiles)
-        for name in (VTKHDF, FIELDS, PROFILES):
-            self._note(self.dir / name)
+            self.fields.append(time, results["fields"])
+            self.profiles.append(time, results["profiles"])
+        for writer in (self.vtkhdf, self.fields, self.profiles):
+            for path in writer.finish():
+                self._note(path)
         return results.get("particles")
-
-    def _vtkhdf_step(self, snap, after):
-        """The snapshot's VTKHDF step, published only once the consumer ``after`` (the particle
-        file; None: none) has returned without an error."""
-        if self.fields.count == 0:
-            vtkhdf.create(self.dir / VTKHDF, snap.count, {"parameters": self.params_json, **self.attrs})
-
-        def commit():
-            if after is not None and snap.ended(after) is not None:
-                raise OSError("the snapshot's particle file was not written; its VTKHDF step is left out")
-
-        vtkhdf.append(self.dir / VTKHDF, snap, commit)
 
     @contextmanager
     def _phase(self, name):
-        start = time.perf_counter()
+        start = clock.perf_counter()
         try:
             yield
         finally:
             if self.phase_seconds:
-                self.phase_seconds[-1][name] = time.perf_counter() - start
+                self.phase_seconds[-1][name] = clock.perf_counter() - start
 
     def fields_dataset(self):
         """fields.nc as an xarray Dataset (every snapshot so far)."""
-        import xarray as xr
-
         return xr.open_dataset(self.dir / FIELDS, engine="h5netcdf").load()
 
     def profiles_dataset(self):
         """profiles.nc as an xarray Dataset (every snapshot so far)."""
-        import xarray as xr
-
         return xr.open_dataset(self.dir / PROFILES, engine="h5netcdf").load()
 
     # -- at the end ---------------------------------------------------------------------------------
@@ -246,18 +190,8 @@ class Outputs:
         """Write the figures and summary.json (``summary`` plus ``files``); return every path written."""
         if self._finished:
             raise RuntimeError("finish() called twice")
-        if self.count:
-            from solver.plots import make_figures, save_png
-
-            import xarray as xr
-
-            # opened lazily: a plot reads the times it draws, not all of fields.nc (GBs at scale)
-            with xr.open_dataset(self.dir / FIELDS, engine="h5netcdf") as fields, \
-                    xr.open_dataset(self.dir / PROFILES, engine="h5netcdf") as profiles:
-                for name, fig in make_figures(self.run, fields, profiles).items():
-                    self._publish(name, lambda tmp, fig=fig: save_png(fig, tmp))
-        names = [p.name for p in self._written] + [SUMMARY]
-        self._publish(SUMMARY, lambda tmp: self._dump_json(tmp, {**summary, "files": names}))
+        for path in publish(self.dir, self.run, self._written, summary, figures=self.count > 0):
+            self._note(path)
         self._finished = True
         return [str(p) for p in self._written]
 
@@ -265,18 +199,8 @@ class Outputs:
     def write_json_atomic(path, obj):
         """Write ``obj`` as strict JSON (numpy values converted, NaN/inf as null) to ``path``
         atomically; return the path."""
-        return atomic_write(path, lambda tmp: Outputs._dump_json(tmp, obj))
-
-    # -- helpers --------------------------------------------------------------------------------------
-    @staticmethod
-    def _dump_json(tmp, obj):
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(_plain(obj), fh, indent=2, allow_nan=False)
-            fh.write("\n")
+        return write_json_atomic(path, obj)
 
     def _note(self, final):
         if final not in self._written:
             self._written.append(final)
-
-    def _publish(self, name, write):
-        self._note(atomic_write(self.dir / name, write))

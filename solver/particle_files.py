@@ -20,6 +20,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from solver.snapshot_folds import Each
+from solver.writers.atomic import atomic_steps, atomic_write
+
 INDEX, FOLDER = "particles.h5", "particles"
 FORMAT_VERSION = 2
 # (snapshot key, dataset name, dtype, trailing shape, units), in the order written.
@@ -69,11 +72,10 @@ class ParticleFiles:
 
     def append(self, snap):
         """Write the next snapshot file (``snap``: solver.snapshots.Snapshot), then republish the
-        index; returns the snapshot's number."""
-        from solver.output import atomic_write
-
+        index; returns the snapshot's number. A generator of a snapshot pass (solver/one_pass.py):
+        it yields the fold that takes the rows."""
         index = self.count
-        atomic_write(self.path(index), lambda tmp: self._write_snapshot(tmp, snap))
+        yield from atomic_steps(self.path(index), lambda tmp: self._write_snapshot(tmp, snap))
         self.count += 1
         try:
             self._write_index()
@@ -90,12 +92,10 @@ class ParticleFiles:
             f.attrs["time"] = np.float64(snap["time"])
             f.attrs["step"] = np.int64(snap["step"])
             sink = PieceWriter(f, snap.count)
-            snap.each([key for key, *_ in COLUMNS], sink.write)
+            yield Each([key for key, *_ in COLUMNS], sink.write)
             sink.check_complete()
 
     def _write_index(self):
-        from solver.output import atomic_write
-
         def write(tmp):
             with h5py.File(tmp, "w") as f:
                 for key, value in self.attrs.items():

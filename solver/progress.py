@@ -1,5 +1,7 @@
 """progress.json (for the job service) and a tqdm bar (for a person at a terminal)."""
-from solver.output import Outputs
+from tqdm import tqdm
+
+from solver.writers.atomic import write_json_atomic
 
 
 class Progress:
@@ -7,15 +9,13 @@ class Progress:
         self.path, self.t_end = path, t_end
         self.bar = None
         if show_bar:
-            from tqdm import tqdm
-
             self.bar = tqdm(total=t_end, unit="s", unit_scale=False, dynamic_ncols=True,
                             bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}<{remaining}]{postfix}")
         self.write({"step": 0, "time": 0.0, "t_end": t_end, "dt": 0.0, "wall_seconds": 0.0,
                     "eta_seconds": None, "state": "running", "message": None})
 
     def write(self, obj):
-        Outputs.write_json_atomic(self.path, obj)
+        write_json_atomic(self.path, obj)
 
     def update(self, sim):
         self.write({"step": sim.step, "time": sim.time, "t_end": self.t_end, "dt": sim.dt,

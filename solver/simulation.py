@@ -4,14 +4,19 @@ Stop conditions: ``t_end``, ``max_steps``, or a stop request (SIGINT/SIGTERM, ag
 Callbacks run on schedules (``solver/schedules.py``) after a step, in the order they were added;
 one added with ``at_start`` also runs before the first step and one with ``at_end`` after the last.
 A time schedule's times are hit exactly (the step is clipped to them). The state check (NaN, escape
-through a wall, density band) is the first callback, every step, and cannot be removed; on failure
-it raises :class:`Unstable` before any later callback sees the bad state, so the last output on disk
-is the last good one. ``stopped_by`` says why the loop ended: 't_end', 'max_steps' or 'interrupted'.
+through a wall, density band: solver/checks.py ``StateCheckCallback``) is the first callback, every
+step; on failure it raises :class:`Unstable` before any later callback sees the bad state, so the
+last output on disk is the last good one. ``stopped_by`` says why the loop ended: 't_end',
+'max_steps' or 'interrupted'.
+
+The simulation holds the run's writers (solver/writers/) beside its callbacks: ``add_writer`` adds
+one's ``write`` on its schedule; ``restore`` continues the clock, the integrator and every writer
+from a checkpoint's state, ``checkpoint_state`` collects that state, and ``finish`` ends them.
 """
 import time as clock
 from dataclasses import dataclass
 
-from solver.checks import StateCheck, Unstable
+from solver.checks import StateCheckCallback, Unstable
 from solver.config import RHO_BAND
 from solver.phases import clock as phase_clock
 from solver.schedules import IterationInterval, TimeInterval, WallTimeInterval
@@ -24,6 +29,7 @@ class Callback:
     schedule: object
     at_start: bool = False
     at_end: bool = False
+    timed: bool = True  # its time goes to the phase "output" (the state check times itself)
 
 
 class Simulation:
@@ -45,13 +51,39 @@ class Simulation:
         self._start = None
         self.resumed = False  # continuing from a checkpoint: the at_start callbacks do not run
         self.ended = False    # set before the at_end callbacks run
-        self.callbacks = []
-        self.check = StateCheck(model.domain, model.scheme.rho0, rho_band)
-        self.add_callback("state check", lambda sim: sim._check(), IterationInterval(1))
+        self.callbacks, self.writers = [], []
+        self.check = StateCheckCallback(model, rho_band)
+        self.add_callback("state check", self.check, IterationInterval(1), timed=False)
         self.output_interval = output_interval
 
-    def add_callback(self, name, fn, schedule, at_start=False, at_end=False):
-        self.callbacks.append(Callback(name, fn, schedule, at_start, at_end))
+    def add_callback(self, name, fn, schedule, at_start=False, at_end=False, timed=True):
+        self.callbacks.append(Callback(name, fn, schedule, at_start, at_end, timed))
+
+    # -- the writers (solver/writers/) -----------------------------------------------------------
+    def add_writer(self, writer):
+        """Hold ``writer``; its ``write`` runs on its schedule (none: it writes at the end only)."""
+        self.writers.append(writer)
+        if writer.schedule is not None:
+            self.add_callback(writer.name, writer.write, writer.schedule, writer.at_start, writer.at_end)
+
+    def restore(self, state):
+        """Continue from a checkpoint's state: the clock, the integrator and every writer."""
+        self.time, self.step, self.resumed = state["time"], state["step"], True
+        self.integrator.restore(state["integrator"])
+        for writer in self.writers:
+            writer.restore(state)
+
+    def checkpoint_state(self):
+        """The clock, the integrator's state and every writer's share (collective: global values)."""
+        state = {"time": self.time, "step": self.step, "integrator": self.integrator.state()}
+        for writer in self.writers:
+            state.update(writer.checkpoint_state())
+        return state
+
+    def finish(self, state, message, output_failed=False):
+        """End every writer, in the order they were added (collective)."""
+        for writer in self.writers:
+            writer.finish(state, message, output_failed)
 
     def request_stop(self, *_):
         self.stop_requested = True
@@ -69,7 +101,7 @@ class Simulation:
         if warm is not None:
             warm()
         m.acc[...], m.drho[...] = rates
-        self._check()
+        self.check(self)
         self.jit_seconds = clock.perf_counter() - start
 
     def run(self, on_output=None, on_progress=None, progress_every=1.0):
@@ -125,33 +157,12 @@ class Simulation:
                 continue  # the end's call comes after the loop: once, not twice
             if cb.schedule.due(self):
                 self.wall_seconds = clock.perf_counter() - self._start
-                if cb.name == "state check":
-                    cb.fn(self)  # times itself
+                if not cb.timed:
+                    cb.fn(self)
                 else:
                     t = phase_clock()
                     cb.fn(self)
                     self.model.timer.lap("output", t)
-
-    def _check(self):
-        """The state check, and the stop request, agreed by every rank (one reduction per step), so
-        that all ranks stop at the same step, with the failing rank's message; the same reduction
-        carries the largest displacement since the lists were built (the next step's rebuild test)
-        and, where the integrator knows it already, the next step's size limit."""
-        error, timer, moved = None, self.model.timer, 0.0
-        t = phase_clock()
-        try:
-            moved = self.check(self.model, self.step, self.time)  # with the displacement
-        except Unstable as exc:
-            error = exc
-        limit = self.integrator.next_step_limit()  # the next dt, where already known (pec)
-        t = timer.lap("state_check", t)
-        self.stop_agreed, error, moved, limit = self.model.halo.agree(self.stop_requested, error,
-                                                                      moved, limit)
-        timer.lap("reductions", t)
-        if error is not None:
-            raise error
-        self.model.agreed_displacement = moved  # the next step's rebuild test, for these positions
-        self.integrator.agreed_step_limit(limit)
 
     def phases(self):
         """Where the loop's time went (solver/phases.py: PhaseTimer.report)."""

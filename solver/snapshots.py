@@ -24,6 +24,8 @@ import h5py
 import numpy as np
 
 from solver.parallel.pieces import PieceStream, Rows
+from solver.particle_files import COLUMNS
+from solver.snapshot_folds import Interpolation, Max, Select, Sum
 
 # (snapshot key) of every column, in the order of solver/particle_files.py COLUMNS
 COLUMN_KEYS = ("id", "kind", "position", "velocity", "density", "pressure", "mass", "h")
@@ -54,67 +56,30 @@ class Snapshot:
     def close(self):
         self.stream.close()
 
-    # -- built on each ---------------------------------------------------------------------------
+    # -- built on each (solver/snapshot_folds.py) -----------------------------------------------
+    def fold(self, fold):
+        """Run one fold over the pieces (a snapshot pass yields its folds instead); its result."""
+        self.each(fold.names, fold.add)
+        return fold.result()
+
     def sum(self, fn, names):
         """sum over the pieces of np.asarray(fn(piece)), in piece order."""
-        return self._fold(fn, names, np.add)
+        return self.fold(Sum(fn, names))
 
     def max(self, fn, names):
         """Elementwise maximum over the pieces of fn(piece)."""
-        return self._fold(fn, names, np.maximum)
-
-    def _fold(self, fn, names, op):
-        total = []
-
-        def add(piece):
-            value = np.asarray(fn(piece), dtype=np.float64)
-            total.append(value if not total else op(total.pop(), value))
-
-        self.each(names, add)
-        if not total:
-            raise ValueError("the snapshot has no rows")
-        return total[0]
+        return self.fold(Max(fn, names))
 
     def select(self, fn, names):
         """The rows (key -> array, sorted by id) where fn(piece) is True."""
-        names = tuple(dict.fromkeys(("id", *names)))
-        parts = {name: [] for name in names}
-
-        def keep(piece):
-            mask = np.asarray(fn(piece), dtype=bool)
-            for name in names:
-                parts[name].append(piece[name][mask])
-
-        self.each(names, keep)
-        return {name: np.concatenate(p) for name, p in parts.items()}
+        return self.fold(Select(fn, names))
 
     def interpolate_fluid(self, points, kernel_id, h, domain=None, names=("u", "v", "p", "rho"),
                           axes=None):
         """Fields ``names`` (of u, v, p, rho) of the fluid particles at ``points`` (M, 2), Shepard-
         normalised (solver/fields.py): dict name -> (M,); NaN where no fluid particle is in reach.
         ``axes`` (xs, ys): the points are np.meshgrid(xs, ys), raveled (a faster sum, the same)."""
-        from solver.fields import fluid_sources
-        from solver.interpolation import ShepardSums
-
-        sums = ShepardSums(points, len(names), h, kernel_id, axes)
-        fluid = []
-        keys = ["kind", "position", "mass", "density"]
-        keys += ["velocity"] if {"u", "v"} & set(names) else []
-        keys += ["pressure"] if "p" in names else []
-
-        def add(piece):
-            x, vol, rows, originals = fluid_sources(piece, h, domain)
-            fluid.append(originals)
-            columns = {"u": lambda: piece["velocity"][:, 0], "v": lambda: piece["velocity"][:, 1],
-                       "p": lambda: piece["pressure"], "rho": lambda: piece["density"]}
-            values = np.column_stack([np.asarray(columns[n](), dtype=np.float64)[rows] for n in names])
-            sums.add(x, vol, values)
-
-        self.each(keys, add)
-        if not sum(fluid):
-            raise ValueError("snapshot holds no fluid particles to interpolate")
-        out = sums.values()
-        return {name: out[:, k] for k, name in enumerate(names)}
+        return self.fold(Interpolation(points, kernel_id, h, domain, names, axes))
 
 
 class DictSnapshot(Snapshot):
@@ -171,8 +136,6 @@ class FileSnapshot(Snapshot):
     """A snapshot read from its file (particles/NNNNNN.h5) a piece at a time."""
 
     def __init__(self, path):
-        from solver.particle_files import COLUMNS
-
         self.path = path
         self.datasets = {key: name for key, name, *_ in COLUMNS}
         with h5py.File(path, "r") as f:

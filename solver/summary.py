@@ -1,21 +1,5 @@
-"""summary.json's contents: what the run did, how fast, and the case's headline figures."""
-import numpy as np
-
-from solver.particles import FLUID
-
-
-class DensityRange:
-    """The fluid's density range over the output times, in rho0 (global under MPI at the end)."""
-
-    def __init__(self, model):
-        self.model, self.low, self.high = model, np.inf, -np.inf
-
-    def update(self):
-        m = self.model
-        rho = m.p.rho[:m.n_own][m.p.kind[:m.n_own] == FLUID] / m.scheme.rho0
-        if rho.size:
-            self.low, self.high = min(self.low, float(rho.min())), max(self.high, float(rho.max()))
-
+"""summary.json's contents: what the run did, how fast, and the case's headline figures
+(written by solver/writers/summary_json.py)."""
 
 def _phases(sim, halo):
     """The loop's time per phase (solver/phases.py), of the slowest rank per phase under MPI."""
@@ -25,7 +9,8 @@ def _phases(sim, halo):
 
 
 def make_summary(sim, model, run, density, snaps, state, message, version):
-    """The summary (collective under MPI: counts and the density range are global)."""
+    """The summary (collective under MPI: counts and the density range are global). ``density``:
+    solver.writers.density_range.DensityRange; ``snaps``: those of the case's summary window."""
     halo = model.halo
     particles = halo.sum(model.n_own)
     steps, wall = sim.step, sim.wall_seconds

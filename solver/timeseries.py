@@ -8,7 +8,10 @@ rewrites it from particles.h5.
 """
 from pathlib import Path
 
+import h5py
 import numpy as np
+
+from solver.writers.atomic import atomic_write
 
 
 class TimeSeriesFile:
@@ -21,8 +24,6 @@ class TimeSeriesFile:
         if ds.sizes.get("time") != 1:
             raise ValueError("append one time at a time")
         if self.count == 0:
-            from solver.output import atomic_write
-
             atomic_write(self.path, lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf",
                                                              unlimited_dims=["time"]))
         else:
@@ -35,8 +36,6 @@ class TimeSeriesFile:
         (h5netcdf's resize_dimension re-reads the file's whole dimension structure: 28 ms an
         append against 2 ms here, which at a hundred snapshots of a small run was most of its
         output time.)"""
-        import h5py
-
         with h5py.File(self.path, "a") as f:
             n = f["time"].shape[0]
             for name, var in ds.variables.items():

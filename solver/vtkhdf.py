@@ -15,6 +15,8 @@ rewrites it from particles.h5.
 import h5py
 import numpy as np
 
+from solver.snapshot_folds import Each
+
 TOPOLOGIES = ("Vertices", "Lines", "Polygons", "Strips")
 POINT_DATA = (("id", "id", np.int64, 1), ("kind", "kind", np.int8, 1),
               ("velocity", "velocity", np.float64, 3), ("density", "density", np.float64, 1),
@@ -75,10 +77,12 @@ def create(path, n_points, attrs=None):
             _series(steps, name, 4, np.int64)
 
 
-def append(path, snap, commit=None):
+def append(path, snap, after=None):
     """Add one step (``snap``: solver.snapshots.Snapshot) at the snapshot's time, its rows written
     a piece at a time; the step's entries in ``Steps`` come last, so a step that failed half-way
-    is not one VTK reads. ``commit()``, called before those entries, may raise to leave it so."""
+    is not one VTK reads. A generator of a snapshot pass (solver/one_pass.py): it yields the fold
+    that takes the rows, then ``after`` (a one_pass.Ended request, or None): when the consumer
+    it names failed, the step is left out (OSError)."""
     n = snap.count
     with h5py.File(path, "a", rdcc_nbytes=CHUNK_CACHE) as f:
         g = f["VTKHDF"]
@@ -102,11 +106,11 @@ def append(path, snap, commit=None):
                 ds[start + done[0]:start + done[0] + m] = values
             done[0] += m
 
-        snap.each([key for _, key, _ in targets], write)
+        yield Each([key for _, key, _ in targets], write)
         if done[0] != n:
             raise ValueError(f"snapshot gave {done[0]} rows, not its count {n}")
-        if commit is not None:
-            commit()  # raises when the step must not be published (another file failed)
+        if after is not None and (yield after) is not None:
+            raise OSError(f"the snapshot's {after.name} file was not written; its VTKHDF step is left out")
         _grow(g["NumberOfPoints"], [n])
         for topology in TOPOLOGIES:
             cells = n if topology == "Vertices" else 0
