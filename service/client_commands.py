@@ -1,0 +1,221 @@
+"""The client commands of `wcsph` (service/client_cli.py's parsers name them): each talks to a
+running service through ``service.client.Client``; every failure is one line on stderr and an exit
+status."""
+import json
+import sys
+import time
+
+from tqdm import tqdm
+
+from service.client import (Client, ClientError, EXIT_FAILED, EXIT_NOT_FOUND, EXIT_OTHER,
+                            TERMINAL)
+from solver.errors import CaseError, ParameterError
+from solver.params import Param, load_toml
+
+TYPES = {"int": int, "float": float, "bool": bool, "str": str}
+
+
+def _run(command):
+    def run(args):
+        client = None
+        try:
+            with Client(args.server, args.token) as client:
+                return command(client, args)
+        except ClientError as exc:
+            print(f"wcsph: error: {exc}", file=sys.stderr)
+            return exc.exit_code
+        except (json.JSONDecodeError, KeyError, TypeError) as exc:  # another server at that address
+            where = client.server if client is not None else "the server"
+            print(f"wcsph: error: {where} did not answer as the job service does "
+                  f"({exc.__class__.__name__}: {exc})", file=sys.stderr)
+            return EXIT_OTHER
+        except KeyboardInterrupt:
+            print("wcsph: interrupted (the job goes on; `wcsph status ID`)", file=sys.stderr)
+            return 130
+
+    return run
+
+
+def typed_parameters(client, case, config, assignments):
+    """--config and --set as the typed values the service expects, parsed by the case's own rows, with
+    the messages `wcsph run` gives (a refusal names the parameter, the value and what is allowed)."""
+    overrides = load_toml(config) if config else {}
+    if not assignments:
+        return overrides
+    try:
+        described = client.case(case)
+    except ClientError as exc:
+        if exc.exit_code != EXIT_NOT_FOUND:
+            raise
+        known = [c["name"] for c in client.cases()]  # as the service refuses it at POST /jobs
+        raise CaseError(case, "one of " + ", ".join(known), "unknown case") from None
+    rows = {row["name"]: row for row in described["parameters"]}
+    for item in assignments:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep:
+            raise ParameterError(item, item, "KEY=VALUE", "expected KEY=VALUE, got")
+        if key not in rows:
+            raise ParameterError(key, text, "one of " + ", ".join(sorted(rows)), "unknown parameter;")
+        row = rows[key]
+        param = Param(key, TYPES.get(row["type"], str), row["default"], row["unit"], row["doc"],
+                      choices=tuple(row.get("choices") or ()), auto="'auto'" in row["allowed"])
+        try:
+            overrides[key] = param.parse(text)
+        except ParameterError as exc:  # the service's own allowed range, not the bare type's
+            raise ParameterError(key, exc.value, row["allowed"], exc.problem) from None
+    return overrides
+
+
+def cmd_submit(client, args):
+    try:
+        parameters = typed_parameters(client, args.case, args.config, args.set)
+    except (ParameterError, OSError, ValueError) as exc:
+        print(f"wcsph: error: {exc}", file=sys.stderr)
+        return 2
+    job = client.submit(args.case, parameters, args.ranks)
+    print(job["id"], flush=True)
+    if not (args.wait or args.download):
+        return 0
+    job = _follow(client, job["id"])
+    return _report(client, job, args.download)
+
+
+def _follow(client, job_id):
+    """client.wait with the progress on stderr: a bar on a terminal, else a line at each state and
+    at every tenth of the run (so logs of scripts show it too)."""
+    if sys.stderr.isatty():
+        return _follow_bar(client, job_id)
+    shown = {"tenth": -1}
+
+    def show(progress):
+        fraction = min(1.0, progress.get("fraction") or 0.0)
+        tenth = int(fraction * 10 + 1e-9)
+        if tenth > shown["tenth"]:
+            shown["tenth"] = tenth
+            print(f"{job_id}: {100 * fraction:5.1f} %  {_where(progress)}", file=sys.stderr, flush=True)
+
+    def state(data):
+        print(f"{job_id}: {data['state']}", file=sys.stderr, flush=True)
+
+    return client.wait(job_id, show, on_state=state)
+
+
+def _follow_bar(client, job_id):
+    bar = tqdm(total=1.0, unit="", bar_format="{l_bar}{bar}| {postfix}", file=sys.stderr)
+
+    def show(progress):
+        bar.n = min(1.0, progress.get("fraction") or 0.0)
+        bar.set_postfix_str(_where(progress), refresh=False)
+        bar.refresh()
+
+    try:
+        return client.wait(job_id, show)
+    finally:
+        bar.close()
+
+
+def _where(progress):
+    return (f"t = {progress.get('time') or 0:.4g}/{progress.get('t_end') or 0:.4g} s, "
+            f"step {progress.get('step') or 0}")
+
+
+def _report(client, job, download):
+    print(f"{job['id']}: {job['state']}" + (f" ({job['reason']})" if job.get("reason") else ""))
+    summary = client.summary(job["id"]) if job["state"] != "queued" else None
+    if summary and summary.get("figures"):
+        print(f"figures: {json.dumps(summary['figures'])}")
+    if download:
+        for f in client.results(job["id"]):
+            client.download(job["id"], f["name"], download)
+        print(f"results in {download}/")
+    return 0 if job["state"] == "succeeded" else EXIT_FAILED
+
+
+def cmd_jobs(client, args):
+    for job in client.jobs(args.state):
+        progress = job.get("progress") or {}
+        fraction = progress.get("fraction")
+        share = f"{100 * fraction:5.1f} %" if fraction is not None else "     -"
+        print(f"{job['id']}  {job['state']:<9}  {share}  {job['case']:<14}  {job.get('created_at') or ''}")
+    return 0
+
+
+def cmd_status(client, args):
+    job = client.job(args.id)
+    if args.json:
+        print(json.dumps(job, indent=1))
+        return 0
+    progress = job.get("progress") or {}
+    print(f"{job['id']}  {job['case']} on {job['ranks']} rank(s)")
+    print(f"state: {job['state']}" + (f" ({job['reason']})" if job.get("reason") else ""))
+    if progress:
+        print(f"progress: {100 * (progress.get('fraction') or 0):.1f} %  {_where(progress)}")
+    if job["parameters"]:
+        print("parameters: " + ", ".join(f"{k}={v}" for k, v in sorted(job["parameters"].items())))
+    summary = client.summary(job["id"]) if job["state"] in ("succeeded", "failed", "cancelled") else None
+    if summary and summary.get("figures"):
+        print(f"figures: {json.dumps(summary['figures'])}")
+    return 0
+
+
+def cmd_logs(client, args):
+    offset = 0
+    while True:
+        text, offset = client.log(args.id, offset)
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        if text:
+            continue  # a long log comes in chunks: read on before deciding anything
+        if not args.follow:
+            return 0
+        if client.job(args.id)["state"] in TERMINAL:
+            while True:  # what the run wrote before it ended
+                text, offset = client.log(args.id, offset)
+                if not text:
+                    return 0
+                sys.stdout.write(text)
+                sys.stdout.flush()
+        time.sleep(0.5)
+
+
+def cmd_cancel(client, args):
+    job = client.cancel(args.id)
+    print(f"{job['id']}: {job['state']}")
+    return 0
+
+
+def cmd_fetch(client, args):
+    """Every result file (or those of --files) into --out; --vars keeps those variables of fields.nc
+    (of each NetCDF file named in --files), --t0/--t1 cut every NetCDF file to those times."""
+    out = args.out or args.id
+    wanted = [name.strip() for name in args.files.split(",")] if args.files else None
+    variables = [v.strip() for v in args.vars.split(",") if v.strip()] if args.vars else None
+    files = {f["name"] for f in client.results(args.id)}
+    if wanted is not None:
+        missing = [name for name in wanted if name not in files]
+        if missing:
+            raise ClientError(f"job {args.id} has no {', '.join(missing)}; it has "
+                              f"{', '.join(sorted(files)) or 'no results yet'}", EXIT_NOT_FOUND)
+    for name in sorted(files) if wanted is None else wanted:
+        netcdf = name.endswith(".nc")
+        keep = variables if netcdf and (wanted is not None or name == "fields.nc") else None
+        path = client.download(args.id, name, out, keep, args.t0 if netcdf else None,
+                               args.t1 if netcdf else None)
+        print(path)
+    return 0
+
+
+def cmd_rm(client, args):
+    client.delete(args.id)
+    print(f"{args.id}: deleted")
+    return 0
+
+
+submit = _run(cmd_submit)
+jobs = _run(cmd_jobs)
+status = _run(cmd_status)
+logs = _run(cmd_logs)
+cancel = _run(cmd_cancel)
+fetch = _run(cmd_fetch)
+rm = _run(cmd_rm)
