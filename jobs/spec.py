@@ -23,7 +23,7 @@ from typing import Any
 
 from solver.config import RunConfig, check_ranks, resolve
 from solver.errors import ParameterError
-from solver.fields import grid_axes
+from solver.grid import grid_axes
 from solver.params import AUTO
 from solver.resolved import dumps
 from solver.stability import run_time_step

@@ -7,7 +7,7 @@ from jobs.spec import BYTES_PER_GRID_POINT, BYTES_PER_PARTICLE, JobSpec, Limits,
 from solver import resolved
 from solver.config import resolve
 from solver.errors import ParameterError
-from solver.fields import grid_axes
+from solver.grid import grid_axes
 from solver.stability import VISCOUS_LIMIT
 
 
