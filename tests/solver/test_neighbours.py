@@ -18,7 +18,7 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from solver.neighbours import Grid, cell_of, max_displacement, sort_into_cells
+from solver.neighbours import Grid, cell_of, max_displacement, neighbourhood_room, sort_into_cells, within
 
 FLUID, WALL = 0, 1
 
@@ -334,6 +334,32 @@ def test_cell_of_floors_and_clamps():
     cell_of(x, 4, np.array([0.0, 0.0]), 0.1, 4, 3, cx, cy)  # the last row is not asked for
     np.testing.assert_array_equal(cx[:4], [0, 2, 0, 3])
     np.testing.assert_array_equal(cy[:4], [0, 1, 2, 0])
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_within_finds_the_rows_in_reach_of_any_point_in_the_scan_order(seed):
+    """``within`` (the interpolation sums' 3 x 3 scan): the rows closer than the reach to a point,
+    by (cell dy, cell dx, id) from the point's cell, each with its distance; none for a point more
+    than a cell off the grid, and the rows of the edge cells for one just off it."""
+    x, ids, _, _ = random_set(seed)
+    radius = 0.11
+    grid = Grid((0.2, 0.1), (0.8, 0.9), radius)  # the rows outside sit in the edge cells
+    cells, cx, cy = grid.sort(x, ids)
+    rows, dist = neighbourhood_room(cells)
+    points = np.vstack([np.random.RandomState(seed).uniform(-0.2, 1.2, (200, 2)),
+                        [[0.2 - 0.5 * radius, 0.5], [5.0, 5.0], [-5.0, 0.5]]])
+    met_edge = False
+    for px, py in points:
+        count = within(cells, x, px, py, radius, rows, dist)
+        pcx, pcy = np.floor((np.array([px, py]) - grid.origin) / grid.cell).astype(int)
+        near = (np.abs(cx - pcx) <= 1) & (np.abs(cy - pcy) <= 1)
+        d = np.sqrt((px - x[:, 0]) ** 2 + (py - x[:, 1]) ** 2)
+        want = sorted(np.flatnonzero(near & (d < radius)), key=lambda j: (cy[j], cx[j], ids[j]))
+        np.testing.assert_array_equal(rows[:count], want)
+        np.testing.assert_array_equal(dist[:count], d[want])
+        met_edge |= pcx == -1 and count > 0
+    assert met_edge
+    assert within(cells, x, 5.0, 5.0, 10.0, rows, dist) == 0
 
 
 def test_max_displacement_is_the_largest_move_of_the_first_n_rows():
