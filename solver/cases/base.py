@@ -34,8 +34,12 @@ Optional (defaults in brackets)
                                   rows). Results are the same on any rank count; the case never
                                   sees MPI (it runs on rank 0 while the others serve the pieces).
                                   A dict of whole columns is accepted too (``as_snapshot``).
-    ``profiles_dataset(times, frames, run)``  the ``profiles.nc`` xarray Dataset of those dicts
-                                  [the output times only].
+    ``DIAGNOSTICS``               the variables of ``profiles.nc`` (``solver.diagnostics.Diagnostics``:
+                                  name, units, long name, coordinate), read from those dicts [none].
+    ``describe_profiles(ds, frame, run)``  adds profiles.nc's global attributes and reference tables
+                                  to ``ds`` (``frame``: the first snapshot's dict) [nothing].
+    ``profiles_dataset(times, frames, run)``  instead of the two above: the ``profiles.nc`` xarray
+                                  Dataset of those dicts, built by hand.
     ``figures(snaps, run)``       the headline figures for ``summary.json`` from the last snapshots
                                   (those of the last ``summary_window(params)`` seconds, read from
                                   their files a piece at a time: Snapshots as for ``profiles``) [the time].
@@ -57,6 +61,7 @@ import re
 from dataclasses import dataclass
 from types import ModuleType
 
+from solver.diagnostics import NONE as NO_DIAGNOSTICS
 from solver.errors import CaseError
 from solver.params import Param, merged_table
 
@@ -166,9 +171,11 @@ class Case:
         hook = getattr(self.module, "profiles_dataset", None)
         if hook is not None:
             return hook(times, frames, run)
-        import xarray as xr
-
-        return xr.Dataset(coords={"time": ("time", times, {"units": "s", "long_name": "time"})})
+        ds = getattr(self.module, "DIAGNOSTICS", NO_DIAGNOSTICS).dataset(times, frames)
+        describe = getattr(self.module, "describe_profiles", None)
+        if describe is not None and frames:
+            describe(ds, frames[0], run)
+        return ds
 
     def figures(self, snaps, run) -> dict:
         hook = getattr(self.module, "figures", None)

@@ -47,6 +47,7 @@ from solver.cases.cavity_vortex import (cell_centres, mean_vortex_centre, snapsh
                                         stream_function_of, vortex_centre_of, vortex_points)
 from solver.cases.cavity_ghia import (add_ghia, ghia_line_points, ghia_tables, line_figures,
                                      snapshot_errors)
+from solver.diagnostics import Coordinate, Diagnostic, Diagnostics
 from solver.domain import Domain
 from solver.fields import grid_points_per_length, interpolate_fluid
 from solver.params import Param
@@ -259,24 +260,23 @@ def _slug(name):
     return re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_")
 
 
-def profiles_dataset(times, frames, run):
-    import xarray as xr
+DIAGNOSTICS = Diagnostics(
+    variables=(Diagnostic("u", "1", "u / U along the vertical centre line x = l/2", "y_line"),
+               Diagnostic("v", "1", "v / U along the horizontal centre line y = l/2", "x_line"),
+               Diagnostic("vortex_x", "1", "vortex centre x / l"),
+               Diagnostic("vortex_y", "1", "vortex centre y / l"),
+               *(d for key in ("u", "v") for d in (
+                   Diagnostic(f"ghia_{key}_error", "1", f"max |{key} - {key}_Ghia| / U over Ghia's "
+                                                        "interior points (misprints left out)"),
+                   Diagnostic(f"reference_{key}_error", "1", f"max |{key} - {key}_ref| / U at Ghia's "
+                                                             "interior points, against the converged solution")))),
+    coordinates=(Coordinate("y_line", "y_line", "1", "y / l"), Coordinate("x_line", "x_line", "1", "x / l")))
 
+
+def describe_profiles(ds, frame, run):
+    """The Reynolds number, the Re = 1 vortex centres and, at one of Ghia's Reynolds numbers, their
+    tables (and the converged solution's, where there is one)."""
     params = run.params
-
-    def stack(key):
-        return np.stack([f[key] for f in frames])
-
-    ds = xr.Dataset(
-        {"u": (("time", "y_line"), stack("u"),
-               {"units": "1", "long_name": "u / U along the vertical centre line x = l/2"}),
-         "v": (("time", "x_line"), stack("v"),
-               {"units": "1", "long_name": "v / U along the horizontal centre line y = l/2"}),
-         "vortex_x": ("time", stack("vortex_x"), {"units": "1", "long_name": "vortex centre x / l"}),
-         "vortex_y": ("time", stack("vortex_y"), {"units": "1", "long_name": "vortex centre y / l"})},
-        coords={"time": ("time", times, {"units": "s", "long_name": "time"}),
-                "y_line": ("y_line", frames[0]["y_line"], {"units": "1", "long_name": "y / l"}),
-                "x_line": ("x_line", frames[0]["x_line"], {"units": "1", "long_name": "x / l"})})
     ds.attrs["reynolds"] = float(reynolds(params))
     ds.attrs["reference_vortex_centres_re1"] = json.dumps(VORTEX_CENTRE_RE1)
     for name, centre in VORTEX_CENTRE_RE1.items():
@@ -284,15 +284,6 @@ def profiles_dataset(times, frames, run):
     ghia = matching_ghia_re(params)
     if ghia is not None:
         add_ghia(ds, ghia)
-        for key in ("u", "v"):
-            ds[f"ghia_{key}_error"] = ("time", stack(f"ghia_{key}_error"), {
-                "units": "1", "long_name": f"max |{key} - {key}_Ghia| / U over Ghia's interior points "
-                                           "(misprints left out)"})
-            if f"reference_{key}_error" in frames[0]:
-                ds[f"reference_{key}_error"] = ("time", stack(f"reference_{key}_error"), {
-                    "units": "1", "long_name": f"max |{key} - {key}_ref| / U at Ghia's interior "
-                                               "points, against the converged solution"})
-    return ds
 
 
 def vortex_window(params):

@@ -9,6 +9,7 @@ layers of |layer-mean u - exact| over the case's velocity scale.
 """
 import numpy as np
 
+from solver.diagnostics import Coordinate, Diagnostic, Diagnostics
 from solver.domain import Domain
 from solver.params import Param
 from solver.particles import FLUID, WALL, Particles, grid_points
@@ -131,26 +132,21 @@ def snapshot_profile(snap, dx, length, exact, scale):
             "max_error": float(np.max(np.abs(u_mean - exact(y_mean, t))) / scale)}
 
 
-def profiles_dataset(times, frames, scale_name, scale, reynolds):
-    """profiles.nc: u, u_exact, y_mean (time, y) and max_error (time); attributes ``scale_name``
-    (the velocity scale, m/s) and ``reynolds``."""
-    import xarray as xr
+def diagnostics(scale_name):
+    """profiles.nc's variables (:func:`snapshot_profile`): u, u_exact, y_mean (time, y) and
+    max_error (time) in units of the velocity scale ``scale_name``."""
+    return Diagnostics(
+        variables=(Diagnostic("u", "m/s", "layer-mean velocity along x", "y"),
+                   Diagnostic("u_exact", "m/s", "exact solution at the layer-mean height", "y"),
+                   Diagnostic("y_mean", "m", "layer-mean height", "y"),
+                   Diagnostic("max_error", "1", f"max over layers of |u - u_exact| / {scale_name}")),
+        coordinates=(Coordinate("y", "y_layer", "m", "layer centre height"),))
 
-    def stack(key):
-        return np.stack([f[key] for f in frames])
 
-    ds = xr.Dataset(
-        {"u": (("time", "y"), stack("u"), {"units": "m/s", "long_name": "layer-mean velocity along x"}),
-         "u_exact": (("time", "y"), stack("u_exact"),
-                     {"units": "m/s", "long_name": "exact solution at the layer-mean height"}),
-         "y_mean": (("time", "y"), stack("y_mean"), {"units": "m", "long_name": "layer-mean height"}),
-         "max_error": ("time", stack("max_error"),
-                       {"units": "1", "long_name": f"max over layers of |u - u_exact| / {scale_name}"})},
-        coords={"time": ("time", times, {"units": "s", "long_name": "time"}),
-                "y": ("y", frames[0]["y_layer"], {"units": "m", "long_name": "layer centre height"})})
+def describe(ds, scale_name, scale, reynolds):
+    """profiles.nc's attributes ``scale_name`` (the velocity scale, m/s) and ``reynolds``."""
     ds.attrs[scale_name] = float(scale)
     ds.attrs["reynolds"] = float(reynolds)
-    return ds
 
 
 # --- figures ------------------------------------------------------------------------------------------

@@ -61,12 +61,13 @@ def profiles(snap, run):
                                     _scale(run.params))
 
 
-def profiles_dataset(times, frames, run):
-    """``u``, ``u_exact``, ``y_mean`` (time, y) and ``max_error`` (time) in units of U; attributes
-    ``plate_velocity_U`` (m/s) and ``reynolds`` (U l / nu)."""
+DIAGNOSTICS = channel.diagnostics("plate_velocity_U")  # u, u_exact, y_mean (time, y); max_error / U
+
+
+def describe_profiles(ds, frame, run):
+    """Attributes ``plate_velocity_U`` (m/s) and ``reynolds`` (U l / nu)."""
     p = run.params
-    return channel.profiles_dataset(times, frames, "plate_velocity_U", p["plate_velocity"],
-                                    p["plate_velocity"] * p["length"] / p["nu"])
+    channel.describe(ds, "plate_velocity_U", p["plate_velocity"], p["plate_velocity"] * p["length"] / p["nu"])
 
 
 def figures(snaps, run):

@@ -73,6 +73,7 @@ import math
 import numpy as np
 
 from solver.cases import reference
+from solver.diagnostics import Diagnostic, Diagnostics
 from solver.domain import Domain
 from solver.errors import ParameterError
 from solver.params import Param
@@ -284,20 +285,18 @@ VARIABLES = {
 }
 
 
-def profiles_dataset(times, frames, run):
-    import xarray as xr
+DIAGNOSTICS = Diagnostics(tuple(Diagnostic(name, units, doc) for name, (units, doc) in VARIABLES.items()))
 
+
+def describe_profiles(ds, frame, run):
+    """The solid fraction (asked for and of the particles), the radius and the references' K."""
     p = run.params
-    data = {name: ("time", np.array([f[name] for f in frames], dtype=np.float64),
-                   {"units": units, "long_name": doc}) for name, (units, doc) in VARIABLES.items()}
-    ds = xr.Dataset(data, coords={"time": ("time", times, {"units": "s", "long_name": "time"})})
     phi = p["solid_fraction"]
     ds.attrs.update({"solid_fraction": float(phi), "radius": radius(p),
-                     "solid_fraction_particles": float(frames[0]["solid_fraction_particles"]),
+                     "solid_fraction_particles": float(frame["solid_fraction_particles"]),
                      "reference_K": reference_K(phi), "dilute_series_K": dilute_series_K(phi),
                      "reference": "Sangani & Acrivos (1982), Int. J. Multiphase Flow 8, 193, Table 1",
                      "cylinder_layout": p["cylinder_layout"]})
-    return ds
 
 
 def summary_window(params):

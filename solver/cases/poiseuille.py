@@ -72,13 +72,16 @@ def profiles(snap, run):
                                     peak_velocity(run.params))
 
 
-def profiles_dataset(times, frames, run):
-    """``u`` (time, y): layer-mean u, ``y`` the nominal layer centre (j + 0.5) dx; ``y_mean``;
-    ``u_exact`` at ``y_mean``; ``max_error`` (time) in units of v0; attributes ``peak_velocity_v0``
-    (F l^2 / 8 nu, m/s) and ``reynolds`` (v0 l / nu)."""
+# u (time, y): layer-mean u, y the nominal layer centre (j + 0.5) dx; y_mean; u_exact at y_mean;
+# max_error (time) in units of v0
+DIAGNOSTICS = channel.diagnostics("peak_velocity_v0")
+
+
+def describe_profiles(ds, frame, run):
+    """Attributes ``peak_velocity_v0`` (F l^2 / 8 nu, m/s) and ``reynolds`` (v0 l / nu)."""
     p = run.params
     v0 = peak_velocity(p)
-    return channel.profiles_dataset(times, frames, "peak_velocity_v0", v0, v0 * p["length"] / p["nu"])
+    channel.describe(ds, "peak_velocity_v0", v0, v0 * p["length"] / p["nu"])
 
 
 def figures(snaps, run):

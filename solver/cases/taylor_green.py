@@ -29,6 +29,7 @@ decays too fast).
 """
 import numpy as np
 
+from solver.diagnostics import Diagnostic, Diagnostics
 from solver.domain import Domain
 from solver.params import Param
 from solver.particles import FLUID, Particles, grid_points
@@ -147,29 +148,20 @@ def profiles(snap, run):
             "l1_speed_error": l1}
 
 
-def profiles_dataset(times, frames, run):
-    """``max_speed``, ``max_speed_exact`` (m/s), ``max_speed_error``, ``l1_speed_error`` (1) along
-    time; attributes ``reynolds``, ``velocity_U`` and ``decay_rate_exact``."""
-    import xarray as xr
+DIAGNOSTICS = Diagnostics((
+    Diagnostic("max_speed", "m/s", "largest particle speed"),
+    Diagnostic("max_speed_exact", "m/s", "U exp(-8 pi^2 nu t / L^2)"),
+    Diagnostic("max_speed_error", "1", "|max speed - exact| / exact"),
+    Diagnostic("l1_speed_error", "1", "mean | |v| - |v_exact| | / mean |v_exact| over particles"),
+))
 
-    def column(key):
-        return ("time", np.array([f[key] for f in frames], dtype=np.float64))
 
-    attrs = {
-        "max_speed": {"units": "m/s", "long_name": "largest particle speed"},
-        "max_speed_exact": {"units": "m/s", "long_name": "U exp(-8 pi^2 nu t / L^2)"},
-        "max_speed_error": {"units": "1", "long_name": "|max speed - exact| / exact"},
-        "l1_speed_error": {"units": "1",
-                           "long_name": "mean | |v| - |v_exact| | / mean |v_exact| over particles"},
-    }
-    ds = xr.Dataset({key: (*column(key), a) for key, a in attrs.items()},
-                    coords={"time": ("time", np.asarray(times, dtype=np.float64),
-                                     {"units": "s", "long_name": "time"})})
+def describe_profiles(ds, frame, run):
+    """Attributes ``reynolds``, ``velocity_U`` and ``decay_rate_exact``."""
     p = run.params
     ds.attrs["reynolds"] = float(reynolds(p))
     ds.attrs["velocity_U"] = float(p["velocity"])
     ds.attrs["decay_rate_exact"] = float(decay_rate(p))
-    return ds
 
 
 def summary_window(params):

@@ -186,7 +186,7 @@ def test_ghia_reference_when_re_matches(cavity_run):
     directory, params, snaps, _, _ = cavity_run
     re100 = resolve("cavity", {"nu": params["lid_velocity"] * params["length"] / 100.0})
     frames = [cavity.profiles(snap, re100) for snap in snaps]
-    ds = cavity.profiles_dataset(np.array([s["time"] for s in snaps]), frames, re100)
+    ds = re100.case.profiles_dataset(np.array([s["time"] for s in snaps]), frames, re100)
     assert ds.attrs["ghia_re"] == 100 and ds.sizes["ghia_y"] == 17
     assert float(ds.ghia_u.sel(ghia_y=1.0)) == 1.0
 
@@ -265,8 +265,8 @@ def test_ghia_errors_when_re_matches(cavity_run):
     assert len(figures["ghia_error_mean"]) == 2 and figures["ghia_error_window"][1] == snaps[-1]["time"]
     assert [frame["reference_u_error"], frame["reference_v_error"]] == list(
         cavity_ghia.reference_errors(u, v, 100)) == figures["reference_error_last"]
-    ds = cavity.profiles_dataset(np.array([s["time"] for s in snaps]),
-                                 [cavity.profiles(s, run) for s in snaps], run)
+    ds = run.case.profiles_dataset(np.array([s["time"] for s in snaps]),
+                                   [cavity.profiles(s, run) for s in snaps], run)
     assert ds.ghia_u_error.dims == ("time",) and float(ds.ghia_u_error[-1]) == frame["ghia_u_error"]
     assert float(ds.reference_v_error[-1]) == frame["reference_v_error"]
     ref_x, ref_v = cavity_ghia.reference_tables()["v"]  # beside Ghia's points, point by point

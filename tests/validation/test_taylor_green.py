@@ -133,7 +133,7 @@ def test_diagnostics_of_the_exact_field():
     assert figures["decay_rate_ratio"] == pytest.approx(1.0, rel=1e-9)
     assert tg.summary_window(p) == p["t_end"]
     times = np.array([s["time"] for s in snaps])
-    ds = tg.profiles_dataset(times, frames, run)
+    ds = run.case.profiles_dataset(times, frames, run)
     assert set(ds.data_vars) == {"max_speed", "max_speed_exact", "max_speed_error", "l1_speed_error"}
     assert all(ds[k].attrs["units"] and ds[k].attrs["long_name"] for k in ds.data_vars)
     assert ds.attrs["reynolds"] == pytest.approx(100.0)
