@@ -10,7 +10,6 @@ reference tables without ``time``) the case adds with ``describe_profiles(ds, fr
 from dataclasses import dataclass
 
 import numpy as np
-import xarray as xr
 
 TIME_ATTRS = {"units": "s", "long_name": "time"}
 
@@ -43,6 +42,10 @@ class Diagnostics:
 
     def dataset(self, times, frames):
         """The Dataset of the frames (dicts of the case's ``profiles``) at ``times``."""
+        # xarray here, not at the top: the case registry imports this module, and the service must
+        # start without xarray's second of imports (numba among them, through pandas)
+        import xarray as xr
+
         first = frames[0] if frames else {}
         data = {d.name: (("time",) if d.along is None else ("time", d.along),
                          np.stack([np.asarray(f[d.name], dtype=np.float64) for f in frames]),

@@ -15,11 +15,9 @@ support of either end (and of the corners, doubly periodic) are added, so the su
 the ends. Grid points with no fluid particle in reach (inside a wall or an obstacle) hold NaN.
 """
 import numpy as np
-import xarray as xr
 
 from solver.grid import grid_axes, grid_points_per_length  # noqa: F401 - the cases read them here
 from solver.snapshot_folds import Interpolation
-from solver.snapshots import as_snapshot
 
 FIELD_NAMES = ("u", "v", "p", "rho")
 FIELD_ATTRS = {
@@ -35,6 +33,10 @@ def interpolate_fluid(snap, points, kernel_id, h, domain=None, names=FIELD_NAMES
 
     ``snap``: a solver.snapshots.Snapshot (or a dict of whole columns); the sums run over its
     pieces in id order, so the result is the same on any rank count (solver/snapshots.py)."""
+    # numba and MPI's strips (through the pieces): only in a process that reads a snapshot; the
+    # case modules import this one, and the service imports them
+    from solver.snapshots import as_snapshot
+
     return as_snapshot(snap).interpolate_fluid(points, kernel_id, h, domain, names, axes)
 
 
@@ -43,7 +45,9 @@ def grid_fields(snap, run):
 
     Returns dict(x=(nx,), y=(ny,), u=, v=, p=, rho= (ny, nx) arrays indexed [y, x]), SI units.
     """
-    return grid_frame(as_snapshot(snap).fold(grid_fold(run)), run)
+    xs, ys = grid_axes(run.params, run.domain)
+    values = interpolate_fluid(snap, None, run.kernel_id, run.h0, run.domain, FIELD_NAMES, (xs, ys))
+    return grid_frame(values, run)
 
 
 def grid_fold(run):
@@ -61,6 +65,10 @@ def grid_frame(values, run):
 
 def fields_dataset(times, frames, params_json, attrs=None):
     """The ``fields.nc`` Dataset from the per-snapshot ``grid_fields`` dicts ``frames`` at ``times``."""
+    # xarray here, not at the top: the case modules import this one, and the service must start
+    # without xarray's second of imports
+    import xarray as xr
+
     first = frames[0]
     data = {name: (("time", "y", "x"), np.stack([f[name] for f in frames]), FIELD_ATTRS[name])
             for name in FIELD_NAMES}

@@ -8,7 +8,6 @@ so the results are bitwise the same whichever way the pieces come.
 """
 import numpy as np
 
-from solver.interpolation import ShepardSums
 from solver.kernel_ids import SUPPORT
 from solver.particles import FLUID
 
@@ -72,6 +71,10 @@ class Interpolation:
     ``axes`` (xs, ys): the points are np.meshgrid(xs, ys), raveled (a faster sum, the same)."""
 
     def __init__(self, points, kernel_id, h, domain=None, fields=("u", "v", "p", "rho"), axes=None):
+        # numba: only in a process that interpolates (the case modules, which the service imports,
+        # import this one)
+        from solver.interpolation import ShepardSums
+
         self.fields, self.h, self.domain = tuple(fields), h, domain
         self.sums = ShepardSums(points, len(self.fields), h, kernel_id, axes)
         self.fluid = 0
