@@ -129,7 +129,7 @@ def _unstable_with_pec(values):
     0.78 rho0). Its name, or None. (The extrapolated wall pressure once stopped pec too, at
     t = 0.079 s: the step integrated the walls' density, which nothing but the state check read;
     it no longer does, WallModel.integrates_density.)"""
-    return WallModel.from_params(values).unstable_with_pec()
+    return WallModel(boundary=values["boundary"]).unstable_with_pec()  # the rule reads the boundary only
 
 
 def check_integrator(values):

@@ -32,8 +32,8 @@ from solver.stability import VISCOUS_LIMIT
 def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0, wall_min, walls_evolve,
             fluid_evolves):
     """Save the state at the start of the step in (x0, v0, rho0) and advance half a step; a wall
-    row's density is kept at or above ``wall_min`` (Scheme.wall_density_min), and is left alone
-    unless ``walls_evolve`` (Scheme.walls_evolve: otherwise each evaluation sets it); a fluid
+    row's density is kept at or above ``wall_min`` (WallModel.density_min), and is left alone
+    unless ``walls_evolve`` (WallModel.integrates_density: else each evaluation sets it); a fluid
     row's unless ``fluid_evolves`` (``Midpoint.fluid_evolves``)."""
     for i in range(n):
         rho0[i] = rho[i]
@@ -101,7 +101,8 @@ class Midpoint:
         """Compile the predictor and corrector (on no rows: the state is left as it is)."""
         m = self.model
         x0, v0, rho0 = np.empty((0, m.p.dim)), np.empty((0, m.p.dim)), np.empty(0)
-        low, evolve, fluid = m.scheme.wall_density_min, m.scheme.walls_evolve, self.fluid_evolves
+        walls = m.scheme.walls
+        low, evolve, fluid = walls.density_min(m.scheme.rho0), walls.integrates_density, self.fluid_evolves
         predict(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve,
                 fluid)
         correct(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve,
@@ -151,7 +152,8 @@ class Midpoint:
         t = clock()
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
-        low, evolve, fluid = m.scheme.wall_density_min, m.scheme.walls_evolve, self.fluid_evolves
+        walls = m.scheme.walls
+        low, evolve, fluid = walls.density_min(m.scheme.rho0), walls.integrates_density, self.fluid_evolves
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0,
                 low, evolve, fluid)
         transport = m.scheme.transport  # transport velocity: x moves with v~ = v + dt a^b / 2

@@ -9,8 +9,10 @@ from dataclasses import fields
 import numpy as np
 
 from solver import prepass, rates
+from solver.density_passes import shift_density_change
 from solver.halo import ALL_FIELDS, PeriodicImages
 from solver.neighbours import Grid, max_displacement
+from solver.pair_loop import half_lists, rows_of
 from solver.phases import PhaseTimer, clock
 from solver.particles import FLUID, Particles
 from solver.physics import shifting
@@ -168,8 +170,8 @@ class Model:
             # the pair pass needs the halo's current positions, densities and displacements
             self.halo.refresh(self.arrays(), n, ("x", "rho"))
             self.halo.refresh({"shift_dr": dr}, n, ("shift_dr",))
-            rates.shift_density_change(p.x, p.rho, p.m, p.h, p.kind, self.order, self.hstart,
-                                       self.hnbr, dr, sch.kernel, sch.norm, sch.support, drho)
+            shift_density_change(rows_of(p, self.v_visc), half_lists(self), dr,
+                                 sch.density_constants(), sch.density_options(), drho)
             drho[:n][~self.fluid] = 0.0
         p.x[:n] += dr[:n]
         p.v[:n] += dv

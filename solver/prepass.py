@@ -1,98 +1,103 @@
 """The renormalisation pre-pass: the matrix L of the renormalised continuity equation and
 Antuono et al.'s renormalised density gradient, each pair of the half lists once, before the force
 pass of the same evaluation (solver/rates.py), which reads them and the kernel factor of each pair
-kept here. The terms are in solver/physics/renormalisation.py and density_diffusion.py.
+kept here. The terms are in solver/physics/renormalisation.py and gradients.py; the records in
+solver/pair_loop.py.
 """
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from solver.kernels import gradient_factor
-from solver.physics import density_diffusion
+from solver.pair_loop import PAIR_MATH, add_to_both, constant, pair_factor, row
 from solver.physics import renormalisation as renormalisation_terms
-from solver.rates import PAIR_MATH, constant
-
+from solver.physics.gradients import difference_gradient
 
 RENORM = 5  # per row: L_xx, L_xy, L_yy (renormalisation.py), <grad rho>^L (2, density_diffusion.py)
 
 
-def renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
-                    repulsive, with_gradient, sums, out, pair_f=None):
+class PrepassOptions(NamedTuple):
+    kernel: int           # kernels.CUBIC_SPLINE | WENDLAND_C2
+    repulsive: bool       # repulsive walls: their pairs are left out
+    with_gradient: bool   # also Antuono's renormalised density gradient
+    const_h: bool         # every row has the same h (pair_loop.constant)
+    keep_f: bool = False  # keep each pair's kernel factor for the force pass
+
+
+class PrepassArrays(NamedTuple):
+    sums: np.ndarray    # (rows, RENORM) work: the moment matrix M and the plain density gradient
+    out: np.ndarray     # (rows, RENORM) L and <grad rho>^L of every row
+    pair_f: np.ndarray  # one kernel factor per half-list pair (empty unless keep_f)
+
+
+def renormalisation(rows, lists, arrays, consts, options):
     """The renormalisation matrix L of every owned fluid row and (``with_gradient``) Antuono et
     al.'s renormalised density gradient <grad rho>^L = L sum_b (rho_b - rho_a) grad_a W_ab V_b,
     over the pairs of a fluid row with fluid and dynamic-wall rows, visiting each pair once in the
     global order of the half lists (so it is bitwise the same on any number of ranks). Wall rows
-    get L = identity and a zero gradient. ``out``: RENORM columns per row; ``sums``: as many.
-    ``pair_f`` (one per half-list pair, or None): where to keep each pair's kernel factor
-    F_ab = (1/r) dW/dr, 0 for a pair beyond the support, for the force pass of the same
-    evaluation (``forces``' ``pair_f``), which then need not compute it again.
-    Compiled once per (kernel, repulsive, with_gradient, constant h, keeping F)
-    (``renormalisation_pass``)."""
-    bind_renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
-                         repulsive, with_gradient, sums, out, pair_f)()
+    get L = identity and a zero gradient. With ``keep_f``, ``arrays.pair_f`` keeps each pair's
+    kernel factor F_ab = (1/r) dW/dr, 0 for a pair beyond the support, for the force pass of the
+    same evaluation (rates.ForceArrays.pair_f), which then need not compute it again.
+    ``consts``: density_passes.DensityConstants (s, support)."""
+    renormalisation_pass(options)(rows, lists, arrays, consts)
 
 
-def bind_renormalisation(x, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support,
-                         repulsive, with_gradient, sums, out, pair_f=None):
-    """``renormalisation`` bound to its rows and options: returns ``call()`` (as ``bind_forces``)."""
-    keep_f = pair_f is not None
-    fn = renormalisation_pass(kernel, bool(repulsive), bool(with_gradient), bool(constant(h)), keep_f)
-    args = (x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out,
-            pair_f if keep_f else np.empty(0))
-    return lambda: fn(*args)
+def bind_renormalisation(rows, lists, arrays, consts, options):
+    """``renormalisation`` bound to its records: returns ``call()`` (as rates.bind_forces)."""
+    fn = renormalisation_pass(options)
+    return lambda: fn(rows, lists, arrays, consts)
+
+
+def options_for(kernel, repulsive, with_gradient, h, keep_f):
+    """The PrepassOptions of rows with smoothing lengths ``h`` (the constant-h test made here)."""
+    return PrepassOptions(int(kernel), bool(repulsive), bool(with_gradient), bool(constant(h)),
+                          bool(keep_f))
 
 
 @lru_cache(maxsize=None)
-def renormalisation_pass(kernel, repulsive, with_gradient, const_h, keep_f=False):
-    """``renormalisation`` for one combination of options (closure constants, as ``pair_pass``).
+def renormalisation_pass(options):
+    """``renormalisation`` for one combination of options (closure constants, as rates.pair_pass).
     With a constant h, h_ab = (h_a + h_b)/2 = h exactly, so its fixed factors are the same numbers."""
+    kernel, repulsive, with_gradient, const_h, keep_f = options
 
     @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
-    def pass_(x, rho, m, h, kind, order, hstart, hnbr, n_own, s, support, sums, out, pair_f):
+    def pass_(rows, lists, arrays, consts):
+        x, rho, m, h, kind = rows.x, rows.rho, rows.m, rows.h, rows.kind
+        order, hstart, hnbr = lists.order, lists.start, lists.nbr
+        sums, out, pair_f = arrays.sums, arrays.out, arrays.pair_f
         n_all = x.shape[0]
         for j in range(n_all):
             for c in range(RENORM):
                 sums[j, c] = 0.0
         h_const = h[0] if n_all else 1.0
-        rs_const = support * h_const
-        inv_h_const = 1.0 / h_const
         for a in range(n_all):
-            i = np.uint32(order[a])
-            fluid_i = kind[i] == 0
+            i, fluid_i = row(order, kind, a)
             vol_i = m[i] / rho[i]
             for k in range(hstart[a], hstart[a + 1]):
-                j = np.uint32(hnbr[k])
-                fluid_j = kind[j] == 0
+                j, fluid_j = row(hnbr, kind, k)
                 if repulsive and not (fluid_i and fluid_j):
                     if keep_f:
                         pair_f[k] = 0.0
                     continue
-                dx = x[i, 0] - x[j, 0]
-                dy = x[i, 1] - x[j, 1]
-                r2 = dx * dx + dy * dy
-                if const_h:
-                    rs = rs_const
-                    inv_h = inv_h_const
-                else:
-                    hij = 0.5 * (h[i] + h[j])
-                    rs = support * hij
-                    inv_h = 1.0 / hij
-                if r2 >= rs * rs or r2 == 0.0:
-                    if keep_f:
-                        pair_f[k] = 0.0
-                    continue
-                f = gradient_factor(kernel, s, inv_h, r2)
+                inside, dx, dy, f, gx, gy = pair_factor(x, h, i, j, kernel, consts.s,
+                                                        consts.support, const_h, h_const)
                 if keep_f:
-                    pair_f[k] = f
-                gx = f * dx
-                gy = f * dy
+                    pair_f[k] = f  # 0 beyond the support
+                if not inside:
+                    continue
                 vol_j = m[j] / rho[j]
-                renormalisation_terms.accumulate(sums, i, j, dx, dy, gx, gy, vol_i, vol_j)
+                mxx, mxy, myy = renormalisation_terms.moment_pair(dx, dy, gx, gy)
+                add_to_both(sums, i, j, 0, vol_j * mxx, vol_i * mxx)
+                add_to_both(sums, i, j, 1, vol_j * mxy, vol_i * mxy)
+                add_to_both(sums, i, j, 2, vol_j * myy, vol_i * myy)
                 if with_gradient:
-                    density_diffusion.accumulate_gradient(sums, 3, i, j, gx, gy, vol_i, vol_j,
-                                                          rho[i], rho[j])
-        for i in range(n_own):
+                    d = rho[j] - rho[i]
+                    gix, giy = difference_gradient(vol_j, d, gx, gy)
+                    gjx, gjy = difference_gradient(vol_i, d, gx, gy)
+                    add_to_both(sums, i, j, 3, gix, gjx)
+                    add_to_both(sums, i, j, 4, giy, gjy)
+        for i in range(lists.n_own):
             if kind[i] != 0:
                 out[i, 0] = 1.0
                 out[i, 1] = 0.0

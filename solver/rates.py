@@ -1,4 +1,4 @@
-"""The pair loops that evaluate the right-hand sides, fusing the physics terms of solver/physics/.
+"""The pair loop that evaluates the right-hand sides, fusing the physics terms of solver/physics/.
 
 One pass over each owned particle's neighbour list computes, for a fluid particle a,
     d rho_a/dt   continuity (physics/continuity.py)               [density = continuity]
@@ -12,166 +12,143 @@ matrix L and the renormalised density gradient) is solver/prepass.py. It visits 
 pairs (without repulsive walls) and keeps each pair's kernel factor F_ab = (1/r) dW/dr for it, so
 the force pass takes no square root and no kernel of its own (a fifth of its time).
 
-Pairs beyond the support 2 h_ab, with h_ab = (h_a + h_b)/2, are skipped (they would add exactly 0).
+The pass takes records (solver/pair_loop.py): ``ForceOptions`` (compile-time), ``ForceConstants``,
+the ``Rows``, the ``HalfLists`` and its ``ForceArrays``.
 """
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from solver.kernels import gradient_factor, w, w_q
+from solver.kernels import gradient_factor, w_q
+from solver.pair_loop import PAIR_MATH, add_to_both, constant, pair_geometry, row
 from solver.physics import density_diffusion, shifting
 from solver.physics import renormalisation as renormalisation_terms
 from solver.physics.continuity import pair_rate, renormalised_coefficient
 from solver.physics.eos import sound_speed
+from solver.physics.gradients import difference_gradient
 from solver.physics.momentum import p_over_rho2
 from solver.physics.viscosity import monaghan_pi, morris_factor, mu_ab
 from solver.physics.walls import repulsive_factor
 from solver.rounding import fused, rounded
 
 PACKED = 10  # x, y, vx, vy, viscous-term vx, vy, P/rho^2, m, rho, h
-# Fused multiply-adds and reciprocals, but no reassociation: sums keep their order, so results stay
-# bitwise the same on any number of ranks (every rank runs the same machine code). With numpy's
-# error model a division by zero gives inf (caught by the state check) instead of a test per division.
-PAIR_MATH = {"contract", "arcp", "nsz"}
 
 
-@njit(cache=True)
-def summation_density(x, m, h, kind, nbr_start, nbr, n_own, kernel, s, dim, support,
-                      repulsive, out_rho):
-    """rho_a = sum_b m_b W_ab over all neighbours, self included (paper eq. 7), for fluid rows."""
-    for i in range(n_own):
-        if kind[i] != 0:
-            continue
-        acc = 0.0
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr[k]
-            if repulsive and kind[j] != 0:
-                continue
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            r = (dx * dx + dy * dy) ** 0.5
-            hij = 0.5 * (h[i] + h[j])
-            if r < support * hij:
-                acc += m[j] * w(kernel, r, hij, s, dim)
-        out_rho[i] = acc
+class ForceOptions(NamedTuple):
+    """What the force pass computes: the terms that are on, compiled as constants (``pair_pass``)."""
+    kernel: int                  # kernels.CUBIC_SPLINE | WENDLAND_C2
+    laminar: bool                # Morris' laminar viscosity
+    artificial: bool             # Monaghan's artificial viscosity
+    repulsive: bool              # repulsive walls (else the walls are dynamic boundary particles)
+    diffusion: int               # density_diffusion.NONE | MOLTENI | ANTUONO
+    renormalised: bool           # the renormalised continuity equation for fluid rows
+    wall_diffusion: bool         # the density diffusion also over fluid-wall pairs (Molteni's flux)
+    shift_form: int              # 0 Skillen, 1 delta+ (physics/shifting.py)
+    shift_density: bool = False  # with the shifting sums, also grad rho (the density correction)
+    with_shift: bool = False     # the shifting sums (the step's second evaluation, when due)
+    const_h: bool = False        # every row has the same h (set by ``bind_forces``)
+    cached_f: bool = False       # the pre-pass kept each pair's kernel factor (ForceArrays.pair_f)
 
 
-@njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
-def shift_density_change(x, rho, m, h, kind, order, hstart, hnbr, dr, kernel, s, support, out):
-    """Density change of every row due to the displacements ``dr`` of a shift, Sun et al. (2019)'s
-    ALE continuity with the shifting velocity integrated over the shift (physics/shifting.py):
-        d rho_a = sum_b m_b (dr_a - dr_b) . grad_a W_ab + sum_b V_b (rho_a dr_a + rho_b dr_b) . grad_a W_ab
-    over pairs with a fluid particle, each pair once in the global order of the half lists."""
-    n_all = x.shape[0]
-    for j in range(n_all):
-        out[j] = 0.0
-    for a in range(n_all):
-        i = np.uint32(order[a])
-        fluid_i = kind[i] == 0
-        vol_i = m[i] / rho[i]
-        for k in range(hstart[a], hstart[a + 1]):
-            j = np.uint32(hnbr[k])
-            if not fluid_i and kind[j] != 0:
-                continue
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            r2 = dx * dx + dy * dy
-            hij = 0.5 * (h[i] + h[j])
-            rs = support * hij
-            if r2 >= rs * rs or r2 == 0.0:
-                continue
-            inv_h = 1.0 / hij
-            f = gradient_factor(kernel, s, inv_h, r2)
-            gx = f * dx
-            gy = f * dy
-            lag, div = shifting.ale_pair(dr[i, 0], dr[i, 1], dr[j, 0], dr[j, 1], rho[i], rho[j],
-                                         gx, gy)
-            out[i] += m[j] * lag + (m[j] / rho[j]) * div
-            out[j] += m[i] * lag - vol_i * div
+class ForceConstants(NamedTuple):
+    s: float           # the kernel's normalisation (kernels.norm)
+    support: float     # the support radius in units of h
+    nu: float          # kinematic viscosity times the lattice normalisation of Morris' Laplacian
+    rho0: float        # reference density
+    c0: float          # numerical sound speed
+    alpha: float       # artificial viscosity coefficient
+    rep_d: float       # the repulsive force's D
+    rep_r0: float      # the repulsive force's reach r0
+    fx: float          # body force per unit mass, x
+    fy: float          # body force per unit mass, y
+    vol0: float        # the lattice volume dx^d of the shifting concentration
+    diff_coeff: float  # delta c0 of the density diffusion
+    dx0: float         # the lattice spacing, for the delta+ shift's W(dx)
 
 
-def forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
-           kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
-           repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, with_shift, vol0, shift_grad,
-           diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None,
-           pair_f=None, wall_diffusion=False):
+class ForceArrays(NamedTuple):
+    acc: np.ndarray         # (rows, 2) out: accelerations
+    drho: np.ndarray        # (rows,) out: density rates
+    shift_grad: np.ndarray  # (rows, shifting.COLUMNS) out: the shifting sums (with_shift only)
+    renorm: np.ndarray      # (rows, prepass.RENORM) L and <grad rho>^L (halo rows refreshed)
+    q: np.ndarray           # (rows, PACKED) work: the packed rows
+    pair_f: np.ndarray      # the pre-pass's kernel factor of each half-list pair (cached_f only)
+
+
+def force_arrays(acc, drho, shift_grad, renorm, q=None, pair_f=None):
+    """ForceArrays with the packed rows allocated when ``q`` is None (or too short) and an empty
+    ``pair_f`` for None (the force pass then computes its kernel factors)."""
+    if q is None or q.shape[0] < acc.shape[0]:
+        q = np.empty((acc.shape[0], PACKED))
+    return ForceArrays(acc, drho, shift_grad, renorm, q, np.empty(0) if pair_f is None else pair_f)
+
+
+def forces(rows, lists, arrays, consts, options):
     """Accelerations and density rates of every row, visiting each pair once (half lists).
 
-    ``diffusion``: density_diffusion.NONE | MOLTENI | ANTUONO, with ``diff_coeff`` = delta c0;
-    ``renormalised``: the renormalised continuity equation for fluid rows (continuity.py). Both
-    ANTUONO and ``renormalised`` read ``renorm`` (prepass.renormalisation; halo rows refreshed).
-    ``shift_form``: 0 Skillen, 1 delta+ (physics/shifting.py; ``dx0``: the lattice spacing for
-    W(dx)); ``shift_density``: also accumulate grad rho for the shift's density correction.
-    ``q``: a (rows, PACKED) work array (allocated here if None). ``pair_f``: the kernel factors
-    of the half-list pairs as this evaluation's pre-pass kept them (None: computed here).
-    ``wall_diffusion``: the density diffusion also over fluid-wall pairs, on both rows (Molteni's
-    flux: walls carry no density gradient); only for walls whose density is integrated
-    (Scheme.diffuses_walls).
-
-    The pair loop is compiled once per combination of the options that select terms
-    (``pair_pass``), so each combination runs branch-free; ``dim`` is not used (2D only).
-    Returns (max |mu_ab| over fluid pairs, max |a| over owned fluid particles) for the step limits.
-    """
-    return bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, kernel, s, dim,
-                       support, nu, rho0, c0, alpha, laminar, artificial, repulsive, rep_d, rep_r0,
-                       fx, fy, out_acc, out_drho, vol0, shift_grad, diffusion, diff_coeff, renorm,
-                       shift_form, dx0, with_shift and shift_density, renormalised, q,
-                       pair_f, wall_diffusion)(with_shift)
+    Both ANTUONO and ``renormalised`` read ``arrays.renorm`` (prepass.renormalisation; halo rows
+    refreshed). ``wall_diffusion``: only for walls whose density is integrated (WallModel.diffuses).
+    The pair loop is compiled once per combination of options (``pair_pass``), so each combination
+    runs branch-free. Returns (max |mu_ab| over fluid pairs, max |a| over
+    owned fluid particles) for the step limits."""
+    return bind_forces(rows, lists, arrays, consts, options)(options.with_shift)
 
 
-def bind_forces(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own,
-                kernel, s, dim, support, nu, rho0, c0, alpha, laminar, artificial,
-                repulsive, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad,
-                diffusion, diff_coeff, renorm, shift_form, dx0, shift_density, renormalised, q=None,
-                pair_f=None, wall_diffusion=False):
-    """``forces`` bound to its rows and options: returns ``call(with_shift)``, which runs the pass
-    (with the shifting sums, and ``shift_density``'s, when ``with_shift``). The arrays are read
-    when called, so a binding holds while the rows' arrays are only updated in place (between
-    rebuilds) and h stays what it was (its constant-h test is made here)."""
-    if q is None or q.shape[0] < x.shape[0]:
-        q = np.empty((x.shape[0], PACKED))
-    const_h = bool(constant(h))
-    cached_f = pair_f is not None
-    options = (kernel, const_h, bool(laminar), bool(artificial), bool(repulsive), int(diffusion),
-               bool(renormalised), cached_f, bool(wall_diffusion))
-    plain = pair_pass(*options, False, int(shift_form), False)
-    shifted = pair_pass(*options, True, int(shift_form), bool(shift_density))
-    args = (x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
-            c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
-            renorm, dx0, q, pair_f if cached_f else np.empty(0))
+def bind_forces(rows, lists, arrays, consts, options):
+    """``forces`` bound to its records: returns ``call(with_shift)``, which runs the pass (with the
+    shifting sums, and ``options.shift_density``'s, when ``with_shift``). The arrays are read when
+    called, so a binding holds while the rows' arrays are only updated in place (between rebuilds)
+    and h stays what it was (its constant-h test is made here)."""
+    options = options._replace(const_h=bool(constant(rows.h)), cached_f=bool(arrays.pair_f.size > 0))
+    plain = pair_pass(options._replace(with_shift=False, shift_density=False))
+    shifted = pair_pass(options._replace(with_shift=True))
 
     def call(with_shift=False):
-        return (shifted if with_shift else plain)(*args)
+        return (shifted if with_shift else plain)(rows, lists, arrays, consts)
 
     return call
 
 
-@njit(cache=True)
-def constant(h):
-    """Whether every row has the same smoothing length (the pair loop's fast path)."""
-    for j in range(h.shape[0]):
-        if h[j] != h[0]:
-            return False
-    return True
+@njit(cache=True, inline="always")
+def _add_shift_sums(grad, i, j, fw, cw, gx, gy, vol_i, vol_j, du, dv):
+    """Both rows' shifting sums of pair (i, j): grad C weighted by ``fw``, C by ``cw`` (a form's
+    weights, physics/shifting.py) and the velocity gradients of (du, dv) = w_j - w_i."""
+    grad[i, 0] += fw * gx
+    grad[i, 1] += fw * gy
+    grad[j, 0] -= fw * gx
+    grad[j, 1] -= fw * gy
+    add_to_both(grad, i, j, 2, cw, cw)
+    uix, uiy = difference_gradient(vol_j, du, gx, gy)
+    vix, viy = difference_gradient(vol_j, dv, gx, gy)
+    ujx, ujy = difference_gradient(vol_i, du, gx, gy)
+    vjx, vjy = difference_gradient(vol_i, dv, gx, gy)
+    add_to_both(grad, i, j, 3, uix, ujx)
+    add_to_both(grad, i, j, 4, uiy, ujy)
+    add_to_both(grad, i, j, 5, vix, vjx)
+    add_to_both(grad, i, j, 6, viy, vjy)
 
 
 @lru_cache(maxsize=None)
-def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renormalised, cached_f,
-              wall_diffusion, with_shift, shift_form, shift_density):
-    """The fused pair pass for one combination of options, compiled (or loaded from numba's
-    cache) on first use only: the options are closure constants, so the compiler drops the
-    branches of the terms that are off. Each pair's sums keep the order and the expressions of
-    the generic loop, so results are bitwise those of one loop with run-time flags.
+def pair_pass(options):
+    """The fused pair pass for one ``ForceOptions``, compiled (or loaded from numba's cache) on
+    first use only: the options are closure constants, so the compiler drops the branches of the
+    terms that are off. Each pair's sums keep the order and the expressions of the generic loop,
+    so results are bitwise those of one loop with run-time flags.
 
     A pair's shared factors are computed once and added to both particles with the masses swapped
     (the momentum and continuity terms are antisymmetric, resp. symmetric, in a and b), in the global
     order of ``neighbours.build_half_lists``. Only owned rows' rates are complete."""
+    (kernel, laminar, artificial, repulsive, diffusion, renormalised, wall_diffusion, shift_form,
+     shift_density, with_shift, const_h, cached_f) = options
 
     @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
-    def pass_(x, v, v_visc, rho, p, m, h, kind, order, hstart, hnbr, n_own, s, support, nu, rho0,
-              c0, alpha, rep_d, rep_r0, fx, fy, out_acc, out_drho, vol0, shift_grad, diff_coeff,
-              renorm, dx0, q, pair_f):
+    def pass_(rows, lists, arrays, consts):
+        x, v, v_visc, rho, p, m, h, kind = rows
+        order, hstart, hnbr, n_own = lists
+        out_acc, out_drho, shift_grad, renorm, q, pair_f = arrays
+        s, support, nu, rho0, c0, alpha, rep_d, rep_r0, fx, fy, vol0, diff_coeff, dx0 = consts
         n_all = x.shape[0]
         # What the pair loop reads of a neighbour, one row per particle: two cache lines, not ten.
         for j in range(n_all):
@@ -194,12 +171,10 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
             for j in range(n_all):
                 shift_grad[j, 2] = vol0 * w0 / (h[j] * h[j])
         h_const = h[0] if n_all else 1.0  # constant h (the usual case): h_ab, 2 h_ab, 1/h_ab fixed
-        rs2_const = (support * h_const) ** 2
         inv_h_const = 1.0 / h_const
         max_mu = 0.0
         for a in range(n_all):
-            i = np.uint32(order[a])
-            fluid_i = kind[i] == 0
+            i, fluid_i = row(order, kind, a)
             xi = q[i, 0]
             yi = q[i, 1]
             vxi = q[i, 2]
@@ -215,28 +190,18 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
             ay = 0.0
             dr = 0.0
             for k in range(hstart[a], hstart[a + 1]):
-                j = np.uint32(hnbr[k])  # unsigned: no negative-index wraparound test per access
-                fluid_j = kind[j] == 0
+                j, fluid_j = row(hnbr, kind, k)
                 if not fluid_i and not fluid_j:
                     continue  # wall-wall pairs add nothing
                 if cached_f:  # the pre-pass's F_ab, the same product of the same numbers
                     f = pair_f[k]
                     if f == 0.0:  # beyond the support (F_ab is not 0 within it)
                         continue
-                dx = xi - q[j, 0]
-                dy = yi - q[j, 1]
-                r2 = dx * dx + dy * dy
-                if const_h:
-                    hij = h_const
-                    if not cached_f and (r2 >= rs2_const or r2 == 0.0):
-                        continue
-                    inv_h = inv_h_const
-                else:
-                    hij = 0.5 * (hi + q[j, 9])
-                    rs = support * hij
-                    if not cached_f and (r2 >= rs * rs or r2 == 0.0):
-                        continue
-                    inv_h = 1.0 / hij
+                dx, dy, r2, hij, inside = pair_geometry(xi, yi, hi, q[j, 0], q[j, 1], q[j, 9],
+                                                        support, const_h, h_const)
+                if not cached_f and (not inside or r2 == 0.0):
+                    continue
+                inv_h = inv_h_const if const_h else 1.0 / hij
                 if not cached_f:
                     f = gradient_factor(kernel, s, inv_h, r2)
                 qij = 0.0  # q and s/h^2 for the shifting sums only
@@ -303,16 +268,18 @@ def pair_pass(kernel, const_h, laminar, artificial, repulsive, diffusion, renorm
                     ey = rounded(-bracket * gy)
                 if with_shift and not (repulsive and not (fluid_i and fluid_j)):
                     if shift_form == 0:
-                        shifting.accumulate(shift_grad, i, j, vol0, kernel, qij, sh2, gx, gy, mi / rhoi,
-                                            mj / rhoj, q[j, 4] - wxi, q[j, 5] - wyi)
+                        fw, cw = shifting.skillen_weights(vol0, w_q(kernel, qij), sh2)
                     else:
-                        shifting.accumulate_delta_plus(shift_grad, i, j, vol0, w_q(kernel, qij),
-                                                       rounded(w_q(kernel, dx0 * inv_h)), sh2, gx, gy,
-                                                       mi / rhoi, mj / rhoj, q[j, 4] - wxi,
-                                                       q[j, 5] - wyi)
+                        fw, cw = shifting.delta_plus_weights(
+                            vol0, w_q(kernel, qij), rounded(w_q(kernel, dx0 * inv_h)), sh2)
+                    _add_shift_sums(shift_grad, i, j, fw, cw, gx, gy, mi / rhoi, mj / rhoj,
+                                    q[j, 4] - wxi, q[j, 5] - wyi)
                     if shift_density and fluid_i and fluid_j:
-                        shifting.accumulate_density(shift_grad, i, j, gx, gy, mi / rhoi, mj / rhoj,
-                                                    rhoj - rhoi)
+                        d = rhoj - rhoi
+                        gix, giy = difference_gradient(mj / rhoj, d, gx, gy)
+                        gjx, gjy = difference_gradient(mi / rhoi, d, gx, gy)
+                        add_to_both(shift_grad, i, j, 8, gix, gjx)
+                        add_to_both(shift_grad, i, j, 9, giy, gjy)
                 if laminar:
                     kv = morris_factor(1.0, nu, rhoi, rhoj, f * r2, inv_r2)
                     ex += kv * (wxi - q[j, 4])

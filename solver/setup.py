@@ -14,6 +14,7 @@ from solver.physics import density_diffusion
 from solver.physics.transport_velocity import background_pressure
 from solver.scheme import SHIFT_DENSITY, SHIFTING_FORMS, Scheme
 from solver.transport_pass import Transport
+from solver.wall_model import WallModel
 
 
 def lattice_mass(kernel, h, dx, rho0, dim=2):
@@ -63,12 +64,11 @@ def reference_speed(run, c0):
     return u if u > 0.0 else 0.1 * c0
 
 
-def wall_relax_rate(run):
-    """1/tau of ``wall_relaxation`` (physics/walls.py): tau = wall_relaxation L/U with the case's
-    scales; 0 (off) when it is 0 or the case has no velocity scale."""
+def wall_model(run):
+    """The run's wall model (solver/wall_model.py), with the case's scales U and L for the walls'
+    relaxation time tau = wall_relaxation L/U (no velocity scale: no relaxation)."""
     u, length, _ = run.case.scales(run.params)
-    factor = run.params["wall_relaxation"]
-    return float(u) / (factor * float(length)) if factor > 0.0 and u > 0.0 else 0.0
+    return WallModel.from_params(run.params, float(u), float(length))
 
 
 def build(run, halo=None, particles=None):
@@ -82,7 +82,6 @@ def build(run, halo=None, particles=None):
     c0 = run.c0
     summation = params["density"] == "summation"
     mass = lattice_mass(kernel, h0, dx, params["rho0"]) if summation else params["rho0"] * dx**dim
-    repulsive = params["boundary"] == "repulsive"
     force = run.case.body_force(params)
     scheme = Scheme(
         kernel=kernel, norm=norm(kernel, dim), dim=dim, dx=dx, h0=h0, h_max=run.h_max,
@@ -92,12 +91,7 @@ def build(run, halo=None, particles=None):
         laminar=params["viscosity"] in ("laminar", "both"),
         artificial=params["viscosity"] in ("artificial", "both"),
         summation=summation, variable_h=params["variable_h"],
-        extrapolated_velocity=params["wall_velocity"] == "extrapolated",
-        extrapolated_pressure=params["wall_pressure"] == "extrapolated",
-        wall_density_floor=params["wall_density_floor"],
-        wall_diffusion=params["wall_diffusion"],
-        wall_relax_rate=wall_relax_rate(run),
-        repulsive=repulsive, repulsive_d=c0 * c0, repulsive_r0=dx,
+        walls=wall_model(run), repulsive_d=c0 * c0, repulsive_r0=dx,
         body_force=tuple(force), cfl=params["cfl"],
         shifting=params["shifting"],
         diffusion=density_diffusion.IDS[params["density_diffusion"]], delta=params["delta"],

@@ -1,5 +1,6 @@
 """The pair pass of the transport-velocity formulation (physics/transport_velocity.py; Adami, Hu &
-Adams 2013), run after rates.forces when ``transport_velocity`` is on, and its state in the model.
+Adams 2013), run after the force pass (rates.py) when ``transport_velocity`` is on, and its state in
+the model.
 
 ``accelerations`` visits each pair once in the global order of the half lists (bitwise the same on
 any number of ranks) and, for pairs with a fluid particle (fluid-fluid and fluid-dynamic wall):
@@ -9,12 +10,14 @@ any number of ranks) and, for pairs with a fluid particle (fluid-fluid and fluid
 with ``dv`` = v~ - v of every row (halo rows refreshed) from the step before. The integrator moves
 the fluid rows with v + dv, dv = KICK dt a^b (``Transport.advect``).
 """
+from functools import lru_cache
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from solver.kernels import gradient_factor
+from solver.pair_loop import PAIR_MATH, half_lists, pair_factor, row, rows_of
 from solver.physics import transport_velocity as tv
-from solver.rates import PAIR_MATH
 
 # v~ - v = KICK dt a^b: Adami et al.'s kick-drift-kick step, v~(t + dt/2) = v(t + dt/2) + dt/2 a^b(t)
 # (their sec. 2.4; PySPH's TransportVelocityStep: uhat = u + dt/2 auhat). A full dt pushed a
@@ -22,62 +25,86 @@ from solver.rates import PAIR_MATH
 KICK = 0.5
 
 
-@njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
-def accelerations(x, v, rho, m, h, kind, order, hstart, hnbr, n_own, kernel, s, support, p_b,
-                  dv, repulsive, out_push, acc, drho):
-    """Add the extra stress to ``acc`` and the transport continuity to ``drho``, write the
-    background-pressure push to ``out_push``; returns max |acc| over owned fluid rows after."""
-    n_all = x.shape[0]
-    for j in range(n_all):
-        out_push[j, 0] = 0.0
-        out_push[j, 1] = 0.0
-    for a in range(n_all):
-        i = np.uint32(order[a])
-        fluid_i = kind[i] == 0
-        vol_i = m[i] / rho[i]
-        for k in range(hstart[a], hstart[a + 1]):
-            j = np.uint32(hnbr[k])
-            fluid_j = kind[j] == 0
-            if not (fluid_i or fluid_j) or (repulsive and not (fluid_i and fluid_j)):
+class TransportOptions(NamedTuple):
+    kernel: int      # kernels.CUBIC_SPLINE | WENDLAND_C2
+    repulsive: bool  # repulsive walls: their pairs are left out
+
+
+class TransportArrays(NamedTuple):
+    dv: np.ndarray    # (rows, 2) v~ - v of every row, from the step before (halo rows refreshed)
+    push: np.ndarray  # (rows, 2) out: the background-pressure push a^b
+    acc: np.ndarray   # (rows, 2) the force pass's accelerations, to which the extra stress is added
+    drho: np.ndarray  # (rows,) the force pass's density rates, to which the transport term is added
+
+
+class TransportConstants(NamedTuple):
+    s: float        # the kernel's normalisation (kernels.norm)
+    support: float  # the support radius in units of h
+    p_b: float      # the background pressure
+
+
+def accelerations(rows, lists, arrays, consts, options):
+    """Add the extra stress to ``arrays.acc`` and the transport continuity to ``arrays.drho``,
+    write the background-pressure push to ``arrays.push``; returns max |acc| over owned fluid rows
+    after."""
+    return transport_pass(options)(rows, lists, arrays, consts)
+
+
+@lru_cache(maxsize=None)
+def transport_pass(options):
+    """``accelerations`` compiled for ``options`` (closure constants, as rates.pair_pass)."""
+    kernel, repulsive = options
+
+    @njit(cache=True, error_model="numpy", fastmath=PAIR_MATH)
+    def pass_(rows, lists, arrays, consts):
+        x, v, rho, m, h, kind = rows.x, rows.v, rows.rho, rows.m, rows.h, rows.kind
+        order, hstart, hnbr = lists.order, lists.start, lists.nbr
+        dv, out_push, acc, drho = arrays.dv, arrays.push, arrays.acc, arrays.drho
+        p_b = consts.p_b
+        n_all = x.shape[0]
+        for j in range(n_all):
+            out_push[j, 0] = 0.0
+            out_push[j, 1] = 0.0
+        for a in range(n_all):
+            i, fluid_i = row(order, kind, a)
+            vol_i = m[i] / rho[i]
+            for k in range(hstart[a], hstart[a + 1]):
+                j, fluid_j = row(hnbr, kind, k)
+                if not (fluid_i or fluid_j) or (repulsive and not (fluid_i and fluid_j)):
+                    continue
+                inside, _, _, _, gx, gy = pair_factor(x, h, i, j, kernel, consts.s, consts.support,
+                                                      False, 0.0)
+                if not inside:
+                    continue
+                vol_j = m[j] / rho[j]
+                vv = tv.background_factor(vol_i, vol_j)
+                sx, sy = tv.extra_stress_pair(rho[i], rho[j], v[i, 0], v[i, 1], v[j, 0], v[j, 1],
+                                              dv[i, 0], dv[i, 1], dv[j, 0], dv[j, 1], gx, gy)
+                c = tv.continuity_pair(dv[i, 0], dv[i, 1], dv[j, 0], dv[j, 1], gx, gy)
+                drho[i] += m[j] * c
+                drho[j] += m[i] * c
+                if fluid_i:
+                    out_push[i, 0] -= p_b * vv * gx / m[i]
+                    out_push[i, 1] -= p_b * vv * gy / m[i]
+                    acc[i, 0] += vv * sx / m[i]
+                    acc[i, 1] += vv * sy / m[i]
+                if fluid_j:
+                    out_push[j, 0] += p_b * vv * gx / m[j]
+                    out_push[j, 1] += p_b * vv * gy / m[j]
+                    acc[j, 0] -= vv * sx / m[j]
+                    acc[j, 1] -= vv * sy / m[j]
+        max_acc2 = 0.0
+        for i in range(lists.n_own):
+            if kind[i] != 0:
+                acc[i, 0] = 0.0
+                acc[i, 1] = 0.0
                 continue
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            r2 = dx * dx + dy * dy
-            hij = 0.5 * (h[i] + h[j])
-            rs = support * hij
-            if r2 >= rs * rs or r2 == 0.0:
-                continue
-            inv_h = 1.0 / hij
-            f = gradient_factor(kernel, s, inv_h, r2)
-            gx = f * dx
-            gy = f * dy
-            vol_j = m[j] / rho[j]
-            vv = tv.background_factor(vol_i, vol_j)
-            sx, sy = tv.extra_stress_pair(rho[i], rho[j], v[i, 0], v[i, 1], v[j, 0], v[j, 1],
-                                          dv[i, 0], dv[i, 1], dv[j, 0], dv[j, 1], gx, gy)
-            c = tv.continuity_pair(dv[i, 0], dv[i, 1], dv[j, 0], dv[j, 1], gx, gy)
-            drho[i] += m[j] * c
-            drho[j] += m[i] * c
-            if fluid_i:
-                out_push[i, 0] -= p_b * vv * gx / m[i]
-                out_push[i, 1] -= p_b * vv * gy / m[i]
-                acc[i, 0] += vv * sx / m[i]
-                acc[i, 1] += vv * sy / m[i]
-            if fluid_j:
-                out_push[j, 0] += p_b * vv * gx / m[j]
-                out_push[j, 1] += p_b * vv * gy / m[j]
-                acc[j, 0] -= vv * sx / m[j]
-                acc[j, 1] -= vv * sy / m[j]
-    max_acc2 = 0.0
-    for i in range(n_own):
-        if kind[i] != 0:
-            acc[i, 0] = 0.0
-            acc[i, 1] = 0.0
-            continue
-        a2 = acc[i, 0] * acc[i, 0] + acc[i, 1] * acc[i, 1]
-        if a2 > max_acc2:
-            max_acc2 = a2
-    return max_acc2 ** 0.5
+            a2 = acc[i, 0] * acc[i, 0] + acc[i, 1] * acc[i, 1]
+            if a2 > max_acc2:
+                max_acc2 = a2
+        return max_acc2 ** 0.5
+
+    return pass_
 
 
 class Transport:
@@ -99,9 +126,11 @@ class Transport:
             self.dv = np.zeros((len(p), p.dim))
             self.push = np.zeros((len(p), p.dim))
         model.halo.refresh({"tv_dv": self.dv}, n, ("tv_dv",))
-        max_acc = accelerations(p.x, p.v, p.rho, p.m, p.h, p.kind, model.order, model.hstart,
-                                model.hnbr, n, scheme.kernel, scheme.norm, scheme.support, self.p_b,
-                                self.dv, scheme.repulsive, self.push, model.acc, model.drho)
+        max_acc = accelerations(
+            rows_of(p, model.v_visc), half_lists(model),
+            TransportArrays(self.dv, self.push, model.acc, model.drho),
+            TransportConstants(scheme.norm, scheme.support, self.p_b),
+            TransportOptions(scheme.kernel, scheme.walls.repulsive))
         return rates_out[0], max(rates_out[1], max_acc)
 
     def advect(self, x, fluid, n, dt_move, dt):

@@ -72,7 +72,8 @@ import math
 
 import numpy as np
 
-from solver.cases import reference
+from solver.cases import cylinders_plots, reference
+from solver.cases.cylinders_geometry import centre, radius
 from solver.diagnostics import Diagnostic, Diagnostics
 from solver.domain import Domain
 from solver.errors import ParameterError
@@ -100,15 +101,6 @@ MIN_GAP = 2            # particle spacings that the gap between neighbouring cyl
 
 
 # --- geometry -----------------------------------------------------------------------------------------
-def radius(params):
-    """Cylinder radius a = L sqrt(phi / pi), m."""
-    return params["length"] * math.sqrt(params["solid_fraction"] / math.pi)
-
-
-def centre(params):
-    return 0.5 * params["length"], 0.5 * params["length"]
-
-
 def check(params):
     n, length = params["resolution"], params["length"]
     dx = length / n
@@ -326,7 +318,6 @@ def figures(snaps, run):
 def plots(fields, profiles, run):
     """``cylinders_velocity.png`` (speed at the last output, the cylinder masked) and
     ``cylinders_drag.png`` (K over time against Sangani & Acrivos)."""
-    from solver.cases import cylinders_plots
 
     return {"cylinders_velocity.png": cylinders_plots.velocity_figure(fields, profiles, run),
             "cylinders_drag.png": cylinders_plots.drag_figure(profiles)}

@@ -1,7 +1,7 @@
 """The cylinder array's figures: the speed around the cylinder and K over time."""
 import numpy as np
 
-from solver.cases.cylinders import radius
+from solver.cases.cylinders_geometry import radius
 
 
 def velocity_figure(fields, profiles, run):

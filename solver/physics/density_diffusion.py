@@ -39,7 +39,7 @@ fluid-fluid pairs always, and with ``wall_diffusion`` (off by default) the pairs
 and a dynamic-wall particle too, on both rows, with Molteni's flux alone (a wall row has no
 renormalised gradient). The wall side is what matters: continuity alone moves a dynamic wall
 particle's density and nothing brings it back, so where the flow keeps passing it (the cavity's lid
-corners) it drifts for as long as the run lasts, until the run stops (Scheme.diffuses_walls); the
+corners) it drifts for as long as the run lasts, until the run stops (WallModel.diffuses); the
 flux pulls it toward its fluid neighbours' density, and being antisymmetric it still creates no
 density (sum over fluid and wall rows of V_a D_a = 0). Walls whose density each evaluation sets
 (the extrapolated wall pressure) and repulsive walls take no part. Why it is off: walls whose
@@ -68,15 +68,3 @@ def flux(rho_a, rho_b, f):
 def correction(ga_x, ga_y, gb_x, gb_y, gx, gy):
     """Antuono's - (<grad rho>^L_a + <grad rho>^L_b) . grad_a W_ab."""
     return -((ga_x + gb_x) * gx + (ga_y + gb_y) * gy)
-
-
-@njit(cache=True, inline="always")
-def accumulate_gradient(sums, c, i, j, gx, gy, vol_i, vol_j, rho_i, rho_j):
-    """Add pair (i, j) to both rows' b = sum_b (rho_b - rho_a) grad_a W_ab V_b (the plain
-    difference gradient; <grad rho>^L = L b), in columns c, c + 1. For row j both factors change
-    sign."""
-    d = rho_j - rho_i
-    sums[i, c] += vol_j * d * gx
-    sums[i, c + 1] += vol_j * d * gy
-    sums[j, c] += vol_i * d * gx
-    sums[j, c + 1] += vol_i * d * gy

@@ -19,12 +19,18 @@ def pressure(rho, rho0, c0, out):
         out[i] = b * (r2 * r2 * r2 * r - 1.0)
 
 
+@njit(cache=True, inline="always")
+def density_at(p, rho0, c0):
+    """Inverse of ``pressure`` for one particle: rho = rho0 (1 + P/B)^(1/7) (1 + P/B at least 1e-12)."""
+    b = c0 * c0 * rho0 / GAMMA
+    return rho0 * max(1.0 + p / b, 1e-12) ** (1.0 / GAMMA)
+
+
 @njit(cache=True)
 def density(p, rho0, c0, out):
     """Inverse of ``pressure``: rho_a = rho0 (1 + P_a/B)^(1/7)."""
-    b = c0 * c0 * rho0 / GAMMA
     for i in range(p.shape[0]):
-        out[i] = rho0 * max(1.0 + p[i] / b, 1e-12) ** (1.0 / GAMMA)
+        out[i] = density_at(p[i], rho0, c0)
 
 
 @njit(cache=True, inline="always")

@@ -14,8 +14,8 @@ symmetric: three numbers per particle.
 Used by the renormalised continuity equation (continuity.py) and Antuono et al.'s density diffusion
 (density_diffusion.py). The sums run over a fluid particle's fluid and dynamic-wall neighbours
 (the walls complete the support), not over repulsive-wall particles (a single row, not part of the
-discretisation). ``accumulate`` adds one pair to both rows (half lists), ``invert`` turns the sums
-into L.
+discretisation). ``moment_pair`` is one pair's term (prepass.py adds it to both rows), ``invert``
+turns the sums into L.
 """
 from numba import njit
 
@@ -24,18 +24,10 @@ SINGULAR = 1e-6  # det M below this (det M = 1 on a full lattice): L = identity 
 
 
 @njit(cache=True, inline="always")
-def accumulate(sums, i, j, dx, dy, gx, gy, vol_i, vol_j):
-    """Add pair (i, j) to both rows' M = sum_b (x_b - x_a) (x) grad_a W_ab V_b; (dx, dy) = x_i - x_j,
-    (gx, gy) = grad_i W_ij. For row j both factors change sign: the products are the same."""
-    mxx = -dx * gx
-    mxy = -dx * gy
-    myy = -dy * gy
-    sums[i, 0] += vol_j * mxx
-    sums[i, 1] += vol_j * mxy
-    sums[i, 2] += vol_j * myy
-    sums[j, 0] += vol_i * mxx
-    sums[j, 1] += vol_i * mxy
-    sums[j, 2] += vol_i * myy
+def moment_pair(dx, dy, gx, gy):
+    """The pair's (x_b - x_a) (x) grad_a W_ab as (xx, xy, yy); (dx, dy) = x_a - x_b, (gx, gy) =
+    grad_a W_ab. Row a adds V_b times it to M_a, row b V_a times it (both factors change sign)."""
+    return -dx * gx, -dx * gy, -dy * gy
 
 
 @njit(cache=True, inline="always")

@@ -46,20 +46,20 @@ rho_a with grad rho_a = sum_b (m_b/rho_b)(rho_b - rho_a) grad_a W_ab over fluid 
 (dynamic-boundary wall densities lag the fluid's and are not a sample of its field); ``ale`` is Sun
 et al. (2019)'s ALE continuity equation with the shifting velocity, integrated over the shift,
     d rho_a = sum_b m_b (dr_a - dr_b) . grad_a W_ab + sum_b V_b (rho_a dr_a + rho_b dr_b) . grad_a W_ab
-(rates.shift_density_change, a pair pass of its own; ``ale_pair``): the first sum is the change of
+(density_passes.shift_density_change, a pair pass of its own; ``ale_pair``): the first sum is the change of
 sum_b m_b W_ab the shift causes, the second the divergence of rho dr; for a uniform density they
 cancel and for a translation their sum is dr . grad rho. It ties the density to the particle
 arrangement like summation density does: in the Taylor-Green vortex it removed the plain continuity
-equation's mean-density drift but raised the pressure noise to 1-2 Pa (taylor_green.py).
+equation's mean-density drift but raised the pressure noise to 1-2 Pa
+(docs/decisions/2026-12-21-default-numerics.md).
 
-The sums are accumulated in the pair loop of the step's second (midpoint) evaluation (rates.forces
-calls ``accumulate``, ``accumulate_delta_plus``, ``accumulate_density``), so shifting costs no pass
-of its own (but for ``ale``); ``displacements`` and ``displacements_delta_plus`` turn them into the
+The sums are accumulated in the pair loop of the step's second (midpoint) evaluation (rates.py adds
+each pair's ``skillen_weights`` or ``delta_plus_weights`` and the difference gradients of
+physics/gradients.py of the velocity and the density), so shifting costs no pass of its own (but for
+``ale``); ``displacements`` and ``displacements_delta_plus`` turn them into the
 shift applied after the corrector (Model.apply_shift).
 """
 from numba import njit
-
-from solver.kernels import w_q
 
 FULL_SUPPORT = 0.95  # smallest sum_b V0 W_ab (1 on a full lattice) at which a particle is shifted
 COLUMNS = 10  # per row: grad C (2), C, grad u (2), grad v (2), truncated (0 or 1), grad rho (2)
@@ -68,29 +68,10 @@ TENSILE_N = 4
 
 
 @njit(cache=True, inline="always")
-def _add_pair(grad, i, j, f, c, gx, gy, vol_i, vol_j, du, dv):
-    """Both rows' shifting sums of pair (i, j): grad C weighted by ``f``, C by ``c``, and the
-    velocity gradients grad phi_a = sum_b V_b (phi_b - phi_a) grad_a W_ab for a = i and a = j."""
-    grad[i, 0] += f * gx
-    grad[i, 1] += f * gy
-    grad[j, 0] -= f * gx
-    grad[j, 1] -= f * gy
-    grad[i, 2] += c
-    grad[j, 2] += c
-    grad[i, 3] += vol_j * du * gx
-    grad[i, 4] += vol_j * du * gy
-    grad[i, 5] += vol_j * dv * gx
-    grad[i, 6] += vol_j * dv * gy
-    grad[j, 3] += vol_i * du * gx
-    grad[j, 4] += vol_i * du * gy
-    grad[j, 5] += vol_i * dv * gx
-    grad[j, 6] += vol_i * dv * gy
-
-
-@njit(cache=True, inline="always")
-def accumulate(grad, i, j, vol0, kernel, q, sh2, gx, gy, vol_i, vol_j, du, dv):
-    """Add pair (i, j) to both rows' sums; (gx, gy) = grad_i W_ij, (du, dv) = w_j - w_i."""
-    _add_pair(grad, i, j, vol0, vol0 * sh2 * w_q(kernel, q), gx, gy, vol_i, vol_j, du, dv)
+def skillen_weights(vol0, wq, sh2):
+    """A pair's weights (f, c) in the concentration sums of the Skillen form: grad C_a gets
+    f grad_a W_ab (f = V0), C_a gets c = V0 W_ab; ``wq``: W in units of s/h^d, ``sh2`` = s/h^2."""
+    return vol0, vol0 * sh2 * wq
 
 
 @njit(cache=True, error_model="numpy")
@@ -118,22 +99,12 @@ def displacements(grad, v, h, kind, n_own, coeff, dt, max_shift, out_dr, out_dv)
 
 
 @njit(cache=True, inline="always")
-def accumulate_delta_plus(grad, i, j, vol0, wq, wq_dx, sh2, gx, gy, vol_i, vol_j, du, dv):
-    """As ``accumulate``, with grad C weighted by 1 + R (W_ij / W(dx))^n; ``wq``, ``wq_dx``: W in
-    units of s/h^d at q and at q = dx/h."""
+def delta_plus_weights(vol0, wq, wq_dx, sh2):
+    """As ``skillen_weights`` for the delta+ form: grad C weighted by f = V0 (1 + R (W_ab / W(dx))^n);
+    ``wq``, ``wq_dx``: W in units of s/h^d at q and at q = dx/h."""
     t = wq / wq_dx
     t2 = t * t
-    _add_pair(grad, i, j, vol0 * (1.0 + TENSILE_R * t2 * t2), vol0 * sh2 * wq, gx, gy, vol_i, vol_j,
-              du, dv)
-
-
-@njit(cache=True, inline="always")
-def accumulate_density(grad, i, j, gx, gy, vol_i, vol_j, drho):
-    """grad rho_a = sum_b V_b (rho_b - rho_a) grad_a W_ab for a = i and a = j; drho = rho_j - rho_i."""
-    grad[i, 8] += vol_j * drho * gx
-    grad[i, 9] += vol_j * drho * gy
-    grad[j, 8] += vol_i * drho * gx
-    grad[j, 9] += vol_i * drho * gy
+    return vol0 * (1.0 + TENSILE_R * t2 * t2), vol0 * sh2 * wq
 
 
 @njit(cache=True, inline="always")
@@ -208,7 +179,7 @@ def density_correction(grad, n_own, out_dr, out_drho):
 
 @njit(cache=True, inline="always")
 def ale_pair(dxa, dya, dxb, dyb, rho_a, rho_b, gx, gy):
-    """The two pair factors of the ALE density change of a shift (rates.shift_density_change):
+    """The two pair factors of the ALE density change of a shift (density_passes.py):
     (dr_a - dr_b) . grad_a W_ab (times m_b: the change of sum_b m_b W_ab, the Lagrangian part) and
     (rho_a dr_a + rho_b dr_b) . grad_a W_ab (times V_b: the divergence of rho dr)."""
     lag = (dxa - dxb) * gx + (dya - dyb) * gy

@@ -28,56 +28,21 @@ particles closer than r0 with the central force per unit mass
 """
 from numba import njit
 
-from solver.kernels import w
 from solver.particles import FLUID
 
 REPULSIVE_P1 = 12
 REPULSIVE_P2 = 4
 
 
-@njit(cache=True, error_model="numpy")
-def extrapolate(x, v, p, kind, wall_v, nbr_start, nbr, n_own, kernel, h, s, dim, support,
-                with_pressure, v_visc, p_out):
-    """Viscous-term velocity (and optionally pressure) of every owned wall particle.
-
-    Fluid rows get v_visc = v. A wall particle without fluid neighbours keeps its prescribed velocity.
-    A wall row's full list holds its fluid neighbours only (neighbours.build_lists); the kind test
-    below keeps any list right.
-    """
-    for i in range(n_own):
-        if kind[i] == 0:
-            v_visc[i, 0] = v[i, 0]
-            v_visc[i, 1] = v[i, 1]
-            continue
-        sw = 0.0
-        su = 0.0
-        sv = 0.0
-        sp = 0.0
-        for k in range(nbr_start[i], nbr_start[i + 1]):
-            j = nbr[k]
-            if kind[j] != 0:
-                continue
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            r = (dx * dx + dy * dy) ** 0.5
-            hij = 0.5 * (h[i] + h[j])
-            if r >= support * hij:
-                continue
-            wij = w(kernel, r, hij, s, dim)
-            sw += wij
-            su += v[j, 0] * wij
-            sv += v[j, 1] * wij
-            sp += p[j] * wij
-        if sw > 0.0:
-            v_visc[i, 0] = 2.0 * wall_v[i, 0] - su / sw
-            v_visc[i, 1] = 2.0 * wall_v[i, 1] - sv / sw
-            if with_pressure:
-                p_out[i] = sp / sw
-        else:
-            v_visc[i, 0] = wall_v[i, 0]
-            v_visc[i, 1] = wall_v[i, 1]
-            if with_pressure:
-                p_out[i] = 0.0
+@njit(cache=True, inline="always")
+def extrapolated(sw, su, sv, sp, wall_vx, wall_vy):
+    """(v_w, P_w) of a wall particle from its Shepard sums over fluid neighbours f, sw = sum_f W_wf,
+    (su, sv) = sum_f v_f W_wf, sp = sum_f P_f W_wf (Adami et al. 2012, eqs. 22 and 27):
+    v_w = 2 v_wall - (su, sv)/sw, P_w = sp/sw; without fluid neighbours (sw = 0) the prescribed
+    velocity and P_w = 0. The sums are wall_pass.py's."""
+    if sw > 0.0:
+        return 2.0 * wall_vx - su / sw, 2.0 * wall_vy - sv / sw, sp / sw
+    return wall_vx, wall_vy, 0.0
 
 
 @njit(cache=True)

@@ -3,6 +3,8 @@ import numpy as np
 import pytest
 
 from solver.kernels import CUBIC_SPLINE, WENDLAND_C2, dwdr, dwdr_over_r, norm, w, w_q
+from solver.pair_loop import HalfLists, Rows
+from solver.rates import ForceConstants, ForceOptions, force_arrays, forces
 
 KERNELS = {"cubic_spline": CUBIC_SPLINE, "wendland_c2": WENDLAND_C2}
 
@@ -43,8 +45,6 @@ def test_derivative_matches_finite_difference(name):
 @pytest.mark.parametrize("name", KERNELS)
 def test_pair_forces_are_equal_and_opposite(name):
     """grad_a W_ab = -grad_b W_ba as the force pass computes it: m_a a_a = -m_b a_b for a lone pair."""
-    from solver.rates import forces
-
     k = KERNELS[name]
     rng = np.random.default_rng(1)
     for _ in range(20):
@@ -59,9 +59,12 @@ def test_pair_forces_are_equal_and_opposite(name):
         order = np.array([0, 1])
         hstart = np.array([0, 1, 1])
         hnbr = np.array([1], dtype=np.int32)
-        forces(x, v, v, rho, p, m, h, np.zeros(2, np.int8), order, hstart, hnbr, 2, k, norm(k, 2), 2, 2.0,
-               1e-3, 1000.0, 10.0, 0.5, True, True, False, 0.0, 1.0, 0.0, 0.0, acc, drho,
-               False, 1.0, np.zeros((0, 8)), 0, 0.0, np.zeros((0, 5)), 0, 1.0, False, False)
+        rows = Rows(x, v, v, rho, p, m, h, np.zeros(2, np.int8))
+        consts = ForceConstants(norm(k, 2), 2.0, 1e-3, 1000.0, 10.0, 0.5, 0.0, 1.0, 0.0, 0.0, 1.0,
+                                0.0, 1.0)
+        forces(rows, HalfLists(order, hstart, hnbr, 2),
+               force_arrays(acc, drho, np.zeros((0, 8)), np.zeros((0, 5))), consts,
+               ForceOptions(k, True, True, False, 0, False, False, 0))
         np.testing.assert_allclose(m[0] * acc[0], -m[1] * acc[1], rtol=1e-13, atol=1e-300)
 
 

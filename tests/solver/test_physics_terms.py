@@ -3,18 +3,21 @@ through the fused pair loop (rates.forces) on small lattices.
 
 Reference values use the kernel formulas written out again here (from the docstring of
 solver/kernels.py), not the solver's kernel functions, so that a wrong kernel cannot hide a wrong
-term. rates.forces is called with the argument order of solver/scheme.py (Scheme.evaluate).
+term. rates.forces is called with the records that solver/scheme.py (Scheme.bind) builds.
 """
 import math
+from typing import NamedTuple
 
 import numpy as np
 import pytest
 
 from solver import prepass, rates
+from solver.density_passes import DensityConstants
 from solver.kernels import CUBIC_SPLINE, SUPPORT, WENDLAND_C2, norm
 from solver.neighbours import Grid
+from solver.pair_loop import HalfLists, Rows
 from solver.particles import grid_points
-from solver.physics import continuity, eos, momentum, shifting, viscosity, walls
+from solver.physics import continuity, eos, momentum, shifting, viscosity
 
 EPS = np.finfo(float).eps
 FLUID, WALL = 0, 1
@@ -46,6 +49,23 @@ def grad_ref(kernel, xa, xb, h):
 
 
 # --- a state for rates.forces ------------------------------------------------------------------------
+class Terms(NamedTuple):
+    """The terms (and their coefficients) of a ``State.forces`` call."""
+    nu: float = 0.0
+    alpha: float = 0.0
+    laminar: bool = False
+    artificial: bool = False
+    repulsive: bool = False
+    rep_d: float = 0.0
+    rep_r0: float = 1.0
+    body: tuple = (0.0, 0.0)
+    diffusion: int = 0
+    delta: float = 0.0
+    shift_form: int = 0
+    shift_density: bool = False
+    wall_diffusion: bool = False
+
+
 class State:
     """Particle arrays and lists as the model holds them (all rows owned, no halo)."""
 
@@ -66,13 +86,11 @@ class State:
         g = Grid(self.x.min(axis=0) - radius, self.x.max(axis=0) + radius, radius)
         return g.lists(self.x, self.ids, self.kind, len(self.x), radius, True)
 
-    def forces(self, kernel, nu=0.0, alpha=0.0, laminar=False, artificial=False, repulsive=False,
-               rep_d=0.0, rep_r0=1.0, body=(0.0, 0.0), with_shift=False, p=None, diffusion=0,
-               delta=0.0, shift_form=0, shift_density=False, renormalised=False,
-               wall_diffusion=False):
-        """rates.forces on this state; with Antuono's diffusion or the renormalised continuity
-        (``diffusion`` = 2, ``renormalised``) the pre-pass prepass.renormalisation runs first
-        (its output is kept in ``self.renorm``)."""
+    def forces(self, kernel, with_shift=False, p=None, renormalised=False, **terms):
+        """rates.forces on this state, with the terms ``terms`` (``Terms``' fields) on; with
+        Antuono's diffusion or the renormalised continuity (``diffusion`` = 2, ``renormalised``)
+        the pre-pass prepass.renormalisation runs first (its output is kept in ``self.renorm``)."""
+        o = Terms(**terms)
         n = len(self.x)
         radius = SUPPORT * self.h.max()
         _, (order, hstart, hnbr) = self.lists(radius)
@@ -82,19 +100,33 @@ class State:
         drho = np.zeros(n)
         grad = np.zeros((n if with_shift else 0, shifting.COLUMNS))
         v_visc = self.v if self.v_visc is None else self.v_visc
-        rows = n if (renormalised or diffusion == 2) else 0
-        self.renorm = np.zeros((rows, prepass.RENORM))
-        if rows:
-            prepass.renormalisation(self.x, self.rho, self.m, self.h, self.kind, order, hstart, hnbr,
-                                  n, kernel, norm(kernel, 2), SUPPORT, repulsive, diffusion == 2,
-                                  np.zeros((n, prepass.RENORM)), self.renorm)
-        rates.forces(self.x, self.v, v_visc, self.rho, p, self.m, self.h, self.kind, order, hstart,
-                     hnbr, n, kernel, norm(kernel, 2), 2, SUPPORT, nu, self.rho0, self.c0, alpha,
-                     laminar, artificial, repulsive, rep_d, rep_r0, body[0], body[1], acc, drho,
-                     with_shift, self.dx ** 2, grad, diffusion, delta * self.c0, self.renorm,
-                     shift_form, self.dx, shift_density, renormalised,
-                     wall_diffusion=wall_diffusion)
+        rows = Rows(self.x, self.v, v_visc, self.rho, p, self.m, self.h, self.kind)
+        lists = HalfLists(order, hstart, hnbr, n)
+        n_renorm = n if (renormalised or o.diffusion == 2) else 0
+        self.renorm = np.zeros((n_renorm, prepass.RENORM))
+        consts = DensityConstants(norm(kernel, 2), SUPPORT)
+        if n_renorm:
+            arrays = prepass.PrepassArrays(np.zeros((n, prepass.RENORM)), self.renorm, np.empty(0))
+            prepass.renormalisation(rows, lists, arrays, consts, prepass.options_for(
+                kernel, o.repulsive, o.diffusion == 2, self.h, False))
+        constants = rates.ForceConstants(
+            norm(kernel, 2), SUPPORT, o.nu, self.rho0, self.c0, o.alpha, o.rep_d, o.rep_r0,
+            o.body[0], o.body[1], self.dx ** 2, o.delta * self.c0, self.dx)
+        options = rates.ForceOptions(
+            kernel, o.laminar, o.artificial, o.repulsive, o.diffusion, renormalised,
+            o.wall_diffusion, o.shift_form, o.shift_density, with_shift)
+        rates.forces(rows, lists, rates.force_arrays(acc, drho, grad, self.renorm), constants,
+                     options)
         return acc, drho, grad
+
+
+def displaced_lattice(name, dx=0.1):
+    """A 13 x 13 lattice whose middle particle moved 0.2 dx towards its right-hand neighbour:
+    (State, positions, the middle row, dx)."""
+    x = grid_points(13, 13, dx, 0.0, 0.0)
+    mid = 13 * 6 + 6
+    x[mid, 0] += 0.2 * dx
+    return State(x, h=KERNELS[name][1] * dx, dx=dx), x, mid, dx
 
 
 def perturbed_lattice(seed, nx=10, ny=9, dx=0.1, amp=0.15):
@@ -311,181 +343,3 @@ def test_laplacian_norm_documented_values():
         assert laplacian_norm(CUBIC_SPLINE, 1.3 * dx, dx) == pytest.approx(1.0002, abs=5e-5)
     assert laplacian_norm(WENDLAND_C2, 0.1414, 0.1) == pytest.approx(
         laplacian_norm(WENDLAND_C2, 0.01414, 0.01), rel=1e-12)
-
-
-# --- walls ----------------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", KERNELS)
-def test_wall_velocity_is_extrapolated_from_the_fluid(name):
-    """walls.extrapolate: an owned wall particle gets v_w = 2 v_wall - sum_f v_f W_wf / sum_f W_wf
-    over its fluid neighbours f (wall neighbours excluded, W at h_wf = (h_w + h_f)/2) and, with
-    pressure, P_w = sum_f P_f W_wf / sum_f W_wf; fluid rows get v_visc = v; a wall particle with no
-    fluid within reach keeps its prescribed velocity and gets P = 0.
-    rtol 1e-13: ratios of ~15-term sums of one sign; the velocities have mixed signs, so the sums
-    are compared against the sums of |terms|."""
-    kernel, hdx = KERNELS[name]
-    dx = 0.1
-    rng = np.random.RandomState(6)
-    fluid = grid_points(8, 4, dx, 0.0, 0.0) + rng.uniform(-0.1, 0.1, (32, 2)) * dx
-    wall = grid_points(8, 3, dx, 0.0, -3 * dx)
-    lone = np.array([[5.0, -5.0]])
-    x = np.concatenate([fluid, wall, lone])
-    kind = np.array([FLUID] * 32 + [WALL] * 25, dtype=np.int8)
-    n = len(x)
-    h = hdx * dx * rng.uniform(0.95, 1.05, n)
-    v = np.zeros((n, 2))
-    v[:32] = rng.normal(size=(32, 2))
-    v[32:] = 7.0  # wall particles' own v must not enter
-    wall_v = np.zeros((n, 2))
-    wall_v[32:] = [0.25, -0.5]
-    p = rng.uniform(-10.0, 100.0, n)
-    radius = SUPPORT * h.max() * 1.1  # a list with a skin: pairs beyond 2 h_ab must be dropped
-    g = Grid(x[:56].min(axis=0) - radius, x[:56].max(axis=0) + radius, radius)
-    (nbr_start, nbr), _ = g.lists(x, np.arange(n), kind, n, radius)
-    v_visc = np.full((n, 2), np.nan)
-    p_out = p.copy()
-    walls.extrapolate(x, v, p, kind, wall_v, nbr_start, nbr, n, kernel, h, norm(kernel, 2), 2,
-                      SUPPORT, True, v_visc, p_out)
-    np.testing.assert_array_equal(v_visc[:32], v[:32])
-    np.testing.assert_array_equal(p_out[:32], p[:32])
-    seen = 0
-    alone = [56]
-    for i in range(32, 56):
-        r = np.hypot(*(x[i] - x[:32]).T)
-        wt = w_ref(kernel, r, 0.5 * (h[i] + h[:32]))
-        if wt.sum() == 0.0:  # the deepest wall layer can be out of every fluid particle's reach
-            alone.append(i)
-            continue
-        seen += 1
-        mean_v = (wt[:, None] * v[:32]).sum(axis=0) / wt.sum()
-        mean_abs = (wt[:, None] * np.abs(v[:32])).sum(axis=0) / wt.sum()
-        np.testing.assert_allclose(v_visc[i], 2 * wall_v[i] - mean_v, rtol=0, atol=1e-13 * mean_abs.max())
-        assert p_out[i] == pytest.approx((wt * p[:32]).sum() / wt.sum(), rel=1e-13)
-    assert seen >= 16  # two wall layers at least see fluid
-    np.testing.assert_array_equal(v_visc[alone], wall_v[alone])
-    assert np.all(p_out[alone] == 0.0)
-    # without pressure extrapolation, p_out is left alone
-    p_keep = p.copy()
-    walls.extrapolate(x, v, p, kind, wall_v, nbr_start, nbr, n, kernel, h, norm(kernel, 2), 2,
-                      SUPPORT, False, v_visc, p_keep)
-    np.testing.assert_array_equal(p_keep, p)
-
-
-def test_repulsive_factor_zero_beyond_r0():
-    """D((r0/r)^12 - (r0/r)^4)/r^2 for r < r0 (positive: it pushes the fluid away along r_ab) and
-    exactly 0 at and beyond r0; hand value at r = r0/2: D (2^12 - 2^4) / (r0/2)^2."""
-    d, r0 = 100.0, 0.1
-    for r in (r0, 1.0000001 * r0, 1.5 * r0, 30 * r0):
-        assert walls.repulsive_factor(d, r0, r * r) == 0.0
-    assert walls.repulsive_factor(d, r0, 0.25 * r0 * r0) == pytest.approx(d * (4096 - 16) / (0.25 * r0 * r0),
-                                                                          rel=1e-14)
-    assert walls.repulsive_factor(d, r0, (0.999 * r0) ** 2) > 0.0
-
-
-@pytest.mark.parametrize("name", KERNELS)
-def test_repulsive_wall_acts_only_within_r0(name):
-    """Through rates.forces with repulsive walls (viscosity off): a fluid particle 1.5 r0 from a
-    wall particle, well within the kernel support, feels nothing from it (no pressure force from
-    repulsive walls) and its density does not change; at r0/2 it is pushed straight away by
-    D((r0/r)^12 - (r0/r)^4) r_ab / r^2; the wall particle's rates are zero."""
-    kernel, _ = KERNELS[name]
-    h, r0, d = 0.1, 0.05, 4.0
-    for dist, expect in ((1.5 * r0, 0.0), (0.5 * r0, d * (2.0**12 - 2.0**4) / (0.5 * r0))):
-        s = State(np.array([[0.0, dist], [0.0, 0.0]]), kind=[FLUID, WALL], h=h)
-        s.rho[:] = [1003.0, 1010.0]  # nonzero pressures, which must not act
-        s.v[0] = [0.0, -0.3]
-        acc, drho, _ = s.forces(kernel, repulsive=True, rep_d=d, rep_r0=r0)
-        np.testing.assert_allclose(acc[0], [0.0, expect], rtol=1e-13, atol=0)
-        assert np.all(acc[1] == 0.0) and np.all(drho == 0.0)
-
-
-# --- particle shifting -------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", KERNELS)
-def test_no_shift_on_a_perfect_lattice(name):
-    """On a regular lattice moving uniformly, grad C = 0 by symmetry for every particle with a
-    full kernel support, so the shift is zero up to round-off: |grad C| ~ eps/dx, |dr| ~
-    A h |v| dt eps/dx; measured 1e-15 dx, bounded by 1e-13 dx (the one-particle perturbation of
-    the next test shifts by 5e-4 to 2.5e-3 dx). Particles whose support is truncated
-    (C < FULL_SUPPORT, the outer ring) are not shifted at all: exactly 0."""
-    kernel, hdx = KERNELS[name]
-    dx = 0.1
-    x = grid_points(14, 14, dx, 0.0, 0.0)
-    s = State(x, h=hdx * dx, dx=dx)
-    s.v[:] = [0.6, -0.8]
-    _, _, grad = s.forces(kernel, with_shift=True)
-    n = len(x)
-    dr = np.empty((n, 2))
-    dv = np.empty((n, 2))
-    shifting.displacements(grad, s.v, s.h, s.kind, n, 2.0, 0.05, 0.1 * dx, dr, dv)
-    inner = interior_rows(x, SUPPORT * s.h[0])
-    assert len(inner) >= 36
-    assert np.all(grad[inner, 2] > shifting.FULL_SUPPORT)
-    assert np.abs(dr[inner]).max() < 1e-13 * dx
-    assert np.abs(dv[inner]).max() < 1e-13  # uniform velocity: grad v = 0
-    truncated = grad[:n, 2] < shifting.FULL_SUPPORT
-    assert truncated.sum() >= 4 * 13  # the outer ring at least
-    assert np.all(dr[truncated] == 0.0) and np.all(dv[truncated] == 0.0)
-
-
-@pytest.mark.parametrize("name", KERNELS)
-def test_shift_moves_particles_away_from_a_cluster(name):
-    """Move one lattice particle 0.2 dx towards its right-hand neighbour: that neighbour sees more
-    particles on its left (grad C points left), so it is shifted right, away, along the x axis
-    (by symmetry dr_y = 0 up to round-off), and the shifting sums match sum_b V0 grad_a W_ab and
-    sum_b V0 W_ab (self included) computed directly (rtol 1e-12, ~30-term sums)."""
-    kernel, hdx = KERNELS[name]
-    dx = 0.1
-    x = grid_points(13, 13, dx, 0.0, 0.0)
-    mid = 13 * 6 + 6
-    x[mid, 0] += 0.2 * dx
-    s = State(x, h=hdx * dx, dx=dx)
-    s.v[:] = [1.0, 0.0]
-    _, _, grad = s.forces(kernel, with_shift=True)
-    h = s.h[0]
-    for a in (mid, mid + 1, mid - 13):
-        r = np.hypot(*(x[a] - x).T)
-        near = (r > 0) & (r < SUPPORT * h)
-        g = dx * dx * np.array([grad_ref(kernel, x[a], x[b], h) for b in np.flatnonzero(near)]).sum(axis=0)
-        c = dx * dx * w_ref(kernel, r, h).sum()
-        np.testing.assert_allclose(grad[a, :2], g, rtol=1e-12, atol=1e-12 * np.abs(g).max())
-        assert grad[a, 2] == pytest.approx(c, rel=1e-12)
-    n = len(x)
-    dr = np.empty((n, 2))
-    dv = np.empty((n, 2))
-    shifting.displacements(grad, s.v, s.h, s.kind, n, 1.0, 0.01, 0.1 * dx, dr, dv)
-    right = mid + 1
-    assert grad[right, 0] < 0.0
-    assert dr[right, 0] > 1e-5 * dx and abs(dr[right, 1]) < 1e-12 * dx
-    assert dr[right, 0] == pytest.approx(-1.0 * h * 1.0 * 0.01 * grad[right, 0], rel=1e-14)
-
-
-def test_shift_formula_cap_and_exclusions():
-    """displacements on hand-made sums (columns: grad C (2), C, grad u (2), grad v (2), truncated):
-    dr = -A h |v| dt grad C; a shift longer than max_shift is scaled to max_shift along the same
-    direction; dv = (dr . grad) v; walls, truncated-kernel rows (flag set or C < FULL_SUPPORT),
-    particles at rest and rows beyond n_own get nothing."""
-    g = np.zeros((7, shifting.COLUMNS))
-    g[:, 2] = 1.0
-    g[:, 3:7] = [0.5, -1.0, 2.0, 0.25]
-    g[0, :2] = [3.0, 4.0]  # |dr| = 0.1 * 1 * 2 * 0.5 * 5 = 0.5 > max_shift: capped
-    g[1, :2] = [0.03, -0.04]  # |dr| = 0.005: kept
-    g[2, :2] = [3.0, 4.0]
-    g[3, :2] = [3.0, 4.0]
-    g[3, 7] = 1.0  # sees a repulsive wall row
-    g[4, :2] = [3.0, 4.0]
-    g[4, 2] = 0.9 * shifting.FULL_SUPPORT
-    g[5, :2] = [3.0, 4.0]
-    g[6, :2] = [3.0, 4.0]
-    kind = np.array([FLUID, FLUID, WALL, FLUID, FLUID, FLUID, FLUID], np.int8)
-    v = np.tile([1.2, -1.6], (7, 1))  # |v| = 2
-    v[5] = 0.0
-    h = np.full(7, 0.1)
-    dr = np.full((7, 2), np.nan)
-    dv = np.full((7, 2), np.nan)
-    max_shift = 0.05
-    shifting.displacements(g, v, h, kind, 6, 0.5, 1.0, max_shift, dr, dv)
-    np.testing.assert_allclose(dr[0], -max_shift * np.array([0.6, 0.8]), rtol=1e-15)
-    np.testing.assert_allclose(dr[1], -0.5 * 0.1 * 2.0 * 1.0 * np.array([0.03, -0.04]), rtol=1e-15)
-    for i in (0, 1):
-        np.testing.assert_allclose(dv[i], [dr[i] @ [0.5, -1.0], dr[i] @ [2.0, 0.25]], rtol=1e-15)
-    assert np.all(dr[2:6] == 0.0) and np.all(dv[2:6] == 0.0)
-    assert np.all(np.isnan(dr[6])) and np.all(np.isnan(dv[6]))  # row 6 is not owned: untouched

@@ -73,8 +73,10 @@ ON = {"wall_diffusion": True}
 ])
 def test_the_diffusion_reaches_dynamic_walls_only(overrides, diffuses):
     """``wall_diffusion`` acts where a wall row's density is integrated: the dynamic boundary with
-    a density diffusion on."""
-    assert build(resolve("cavity", {"resolution": 8, **overrides})).scheme.diffuses_walls is diffuses
+    a density diffusion on; the force pass lists (and so binds) the term exactly then."""
+    scheme = build(resolve("cavity", {"resolution": 8, **overrides})).scheme
+    listed = {t.name for step in scheme.steps() for t in step.terms}
+    assert ("wall_diffusion" in listed) is diffuses
 
 
 @pytest.mark.parametrize("overrides, relaxes", [
@@ -84,4 +86,55 @@ def test_the_diffusion_reaches_dynamic_walls_only(overrides, diffuses):
     ({"wall_relaxation": 1.0, "boundary": "repulsive"}, False),
 ])
 def test_the_relaxation_reaches_dynamic_walls_only(overrides, relaxes):
-    assert build(resolve("cavity", {"resolution": 8, **overrides})).scheme.relaxes_walls is relaxes
+    scheme = build(resolve("cavity", {"resolution": 8, **overrides})).scheme
+    assert (scheme.walls.relax_rate > 0.0) is relaxes
+    assert ("relaxation" in [step.name for step in scheme.steps()]) is relaxes
+
+
+OPTION_SETS = [{}, {"wall_pressure": "extrapolated"}, {"boundary": "repulsive"},
+               {"density": "summation", "variable_h": True, "wall_velocity": "prescribed"},
+               {"continuity_form": "plain", "density_diffusion": "molteni", "viscosity": "both",
+                "shift_density": "gradient", "wall_diffusion": True},
+               {"transport_velocity": True, "density_diffusion": "none", "wall_relaxation": 0.0}]
+
+
+@pytest.mark.parametrize("overrides", OPTION_SETS)
+def test_the_bound_steps_are_the_listed_steps(overrides):
+    """Scheme.bind binds exactly the steps of Scheme.steps(), in their order, and the force pass's
+    options are those of its listed terms; describe() names every step and term."""
+    model = build(resolve("cavity", {"resolution": 8, **overrides}))
+    model.evaluate()
+    listed = model.scheme.steps()
+    assert model.passes.steps == listed and len(model.passes.calls) == len(listed)
+    forces = [step for step in listed if step.name == "forces"]
+    assert len(forces) == 1
+    names = {t.name for t in forces[0].terms}
+    scheme = model.scheme
+    assert ("laminar" in names) is scheme.laminar and ("artificial" in names) is scheme.artificial
+    assert ("repulsive" in names) is scheme.walls.repulsive
+    assert ("renormalised" in names) is scheme.renormalised
+    assert ("diffusion" in names) is (scheme.diffusion != 0)
+    text = scheme.describe()
+    assert all(step.computes in text for step in listed)
+    assert all(term.where in text for term in forces[0].terms)
+    halo = [step.columns for step in listed if step.name == "halo"]
+    assert halo[0] == ("x", "v", "rho")
+    if scheme.needs_renormalisation:
+        assert "renorm" in halo[-1] and [s.name for s in listed].index("renormalisation") < \
+            [s.name for s in listed].index("forces")
+
+
+@pytest.mark.parametrize("overrides, rules", [
+    ({}, dict(extrapolates_velocity=True, sets_density=False, integrates_density=True, dynamic=True)),
+    ({"wall_pressure": "extrapolated"},
+     dict(extrapolates_velocity=True, sets_density=True, integrates_density=False, dynamic=False)),
+    ({"wall_velocity": "prescribed"},
+     dict(extrapolates_velocity=False, sets_density=False, integrates_density=True, dynamic=True)),
+    ({"boundary": "repulsive", "wall_pressure": "extrapolated"},
+     dict(extrapolates_velocity=False, sets_density=False, integrates_density=True, dynamic=False)),
+])
+def test_the_wall_model_owns_its_rules(overrides, rules):
+    walls = build(resolve("cavity", {"resolution": 8, **overrides})).scheme.walls
+    assert {name: getattr(walls, name) for name in rules} == rules
+    assert walls.density_min(1000.0) == -np.inf
+    assert (walls.unstable_with_pec() is None) is (not walls.repulsive)

@@ -9,7 +9,9 @@ import pytest
 from solver.kernels import CUBIC_SPLINE, SUPPORT, norm
 from solver.neighbours import Grid
 from solver.particles import grid_points
-from solver.transport_pass import accelerations
+from solver.pair_loop import HalfLists, Rows
+from solver.transport_pass import (TransportArrays, TransportConstants, TransportOptions,
+                                   accelerations)
 
 DX = 0.01
 H = 1.3 * DX
@@ -27,8 +29,10 @@ def passes(x, v, dv, kind=None, rho=None):
     grid = Grid(x.min(axis=0) - radius, x.max(axis=0) + radius, radius)
     _, (order, hstart, hnbr) = grid.lists(x, np.arange(n, dtype=np.int64), kind, n, radius)
     push, acc, drho = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n)
-    accelerations(x, v, rho, m, h, kind, order, hstart, hnbr, n, CUBIC_SPLINE, norm(CUBIC_SPLINE, 2),
-                  SUPPORT, P_B, dv, False, push, acc, drho)
+    accelerations(Rows(x, v, v, rho, rho, m, h, kind), HalfLists(order, hstart, hnbr, n),
+                  TransportArrays(dv, push, acc, drho),
+                  TransportConstants(norm(CUBIC_SPLINE, 2), SUPPORT, P_B),
+                  TransportOptions(CUBIC_SPLINE, False))
     return push, acc, drho, m
 
 
