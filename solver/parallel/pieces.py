@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-from solver.parallel.strips import mpi
+from solver.parallel.world import mpi
 
 PIECE_ROWS = int(os.environ.get("WCSPH_PIECE_ROWS", "65536"))
 

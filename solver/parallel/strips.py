@@ -26,12 +26,11 @@ solver/halo.py for several ranks:
   state check, so every rank stops at the same step with the failing rank's message) and ``gather``
   (the owned rows to rank 0 at output times).
 
-mpi4py is imported lazily, in :func:`mpi`; importing this module does not start MPI.
+mpi4py is imported lazily (solver/parallel/world.py: ``mpi``); importing this module does not start MPI.
 :func:`guarded` is the run entry's wrapper: an exception on one rank prints ``wcsph: error: ...``
 from that rank and aborts every rank (MPI_Abort), so a run never hangs.
 """
 import atexit
-import os
 import sys
 import time as clock
 import traceback
@@ -44,25 +43,11 @@ from solver.errors import ParameterError
 from solver.halo import ALL_FIELDS, gather_rows, image_rows, image_shifts, scatter_rows
 from solver.parallel.packing import offsets, pack, unpack
 from solver.parallel.partition import THRESHOLD, Partition
+from solver.parallel.world import mpi, world_from_environment  # noqa: F401 - the run entries import them from here
 from solver.particles import Particles
 
 BAND_MARGIN = 1e-6      # halo band widened by this fraction: a superset is harmless (lists filter)
 TAG = 7
-
-
-def mpi():
-    """mpi4py's MPI module: imported on first use, since importing it initialises MPI."""
-    from mpi4py import MPI
-
-    return MPI
-
-
-def world_from_environment():
-    """(rank, size) from the launcher's environment, without importing MPI (1 process: (0, 1))."""
-    for rank_key, size_key in (("PMI_RANK", "PMI_SIZE"), ("OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE")):
-        if size_key in os.environ:
-            return int(os.environ.get(rank_key, "0")), int(os.environ[size_key])
-    return 0, 1
 
 
 class Strips:
