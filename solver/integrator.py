@@ -21,6 +21,8 @@ twice the steps for half the evaluations each and gains nothing; anywhere else i
 evaluations per unit of simulated time, which is where ``integrator = auto`` (solver/config.py)
 takes it.
 """
+from functools import lru_cache
+
 import numpy as np
 from numba import njit
 
@@ -28,44 +30,49 @@ from solver.phases import clock
 from solver.stability import VISCOUS_LIMIT
 
 
-@njit(cache=True, error_model="numpy")
-def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0, wall_min, walls_evolve,
-            fluid_evolves):
-    """Save the state at the start of the step in (x0, v0, rho0) and advance half a step; a wall
-    row's density is kept at or above ``wall_min`` (WallModel.density_min), and is left alone
-    unless ``walls_evolve`` (WallModel.integrates_density: else each evaluation sets it); a fluid
-    row's unless ``fluid_evolves`` (``Midpoint.fluid_evolves``)."""
-    for i in range(n):
-        rho0[i] = rho[i]
-        if (fluid[i] and fluid_evolves) or (not fluid[i] and walls_evolve):
-            rho[i] += half * drho[i]
-        if not fluid[i] and rho[i] < wall_min:
-            rho[i] = wall_min
-        for d in range(x.shape[1]):
-            x0[i, d] = x[i, d]
-            v0[i, d] = v[i, d]
-            if fluid[i]:
-                x[i, d] += half * v[i, d]
-                v[i, d] += half * acc[i, d]
+@lru_cache(maxsize=None)
+def steps_for(walls_evolve, fluid_evolves):
+    """(predict, correct) for one density rule, compiled (or loaded from numba's cache) on first
+    use: whether wall rows (``WallModel.integrates_density``) and fluid rows
+    (``Midpoint.fluid_evolves``) integrate density are closure constants, so the test per row goes.
+    Plain arrays, not records: a record's typing at each call cost 5-8 us, twice a step, against a
+    fixed cost of 130-500 us a step on the small cases."""
 
-
-@njit(cache=True, error_model="numpy")
-def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0, wall_min, walls_evolve,
-            fluid_evolves):
-    """The full step from the start-of-step state, with the rates at the midpoint; a wall row
-    keeps the midpoint evaluation's density unless ``walls_evolve``, a fluid row unless
-    ``fluid_evolves``."""
-    for i in range(n):
-        if (fluid[i] and fluid_evolves) or (not fluid[i] and walls_evolve):
-            eps = -drho[i] / rho[i] * dt
-            rho[i] = rho0[i] * (2.0 - eps) / (2.0 + eps)
-        if not fluid[i] and rho[i] < wall_min:
-            rho[i] = wall_min
-        if fluid[i]:
+    @njit(cache=True, error_model="numpy")
+    def predict(x, v, rho, acc, drho, fluid, n, half, x0, v0, rho0, wall_min):
+        """Save the state at the start of the step in (x0, v0, rho0) and advance the first n rows
+        half a step; a wall row's density is kept at or above ``wall_min``, and a row whose
+        density the rule does not integrate is left to each evaluation."""
+        for i in range(n):
+            rho0[i] = rho[i]
+            if (fluid[i] and fluid_evolves) or (not fluid[i] and walls_evolve):
+                rho[i] += half * drho[i]
+            if not fluid[i] and rho[i] < wall_min:
+                rho[i] = wall_min
             for d in range(x.shape[1]):
-                v_new = v0[i, d] + dt * acc[i, d]
-                x[i, d] = x0[i, d] + 0.5 * dt * (v0[i, d] + v_new)
-                v[i, d] = v_new
+                x0[i, d] = x[i, d]
+                v0[i, d] = v[i, d]
+                if fluid[i]:
+                    x[i, d] += half * v[i, d]
+                    v[i, d] += half * acc[i, d]
+
+    @njit(cache=True, error_model="numpy")
+    def correct(x, v, rho, acc, drho, fluid, n, dt, x0, v0, rho0, wall_min):
+        """The full step from the start-of-step state, with the rates at the midpoint; a row whose
+        density the rule does not integrate keeps the midpoint evaluation's."""
+        for i in range(n):
+            if (fluid[i] and fluid_evolves) or (not fluid[i] and walls_evolve):
+                eps = -drho[i] / rho[i] * dt
+                rho[i] = rho0[i] * (2.0 - eps) / (2.0 + eps)
+            if not fluid[i] and rho[i] < wall_min:
+                rho[i] = wall_min
+            if fluid[i]:
+                for d in range(x.shape[1]):
+                    v_new = v0[i, d] + dt * acc[i, d]
+                    x[i, d] = x0[i, d] + 0.5 * dt * (v0[i, d] + v_new)
+                    v[i, d] = v_new
+
+    return predict, correct
 
 
 SHIFT_EVERY = 2  # steps between particle shifts; each shift uses the time since the last one
@@ -101,12 +108,15 @@ class Midpoint:
         """Compile the predictor and corrector (on no rows: the state is left as it is)."""
         m = self.model
         x0, v0, rho0 = np.empty((0, m.p.dim)), np.empty((0, m.p.dim)), np.empty(0)
-        walls = m.scheme.walls
-        low, evolve, fluid = walls.density_min(m.scheme.rho0), walls.integrates_density, self.fluid_evolves
-        predict(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve,
-                fluid)
-        correct(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low, evolve,
-                fluid)
+        low, (predict, correct) = self._density_rule()
+        predict(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low)
+        correct(m.p.x, m.p.v, m.p.rho, m.acc, m.drho, m.fluid, 0, 0.0, x0, v0, rho0, low)
+
+    def _density_rule(self):
+        """The walls' least density and the (predict, correct) of this run's density rule."""
+        walls = self.model.scheme.walls
+        return (walls.density_min(self.model.scheme.rho0),
+                steps_for(walls.integrates_density, self.fluid_evolves))
 
     def step(self, dt_max):
         """Advance one step of at most ``dt_max``; returns the dt taken."""
@@ -152,10 +162,9 @@ class Midpoint:
         t = clock()
         if getattr(self, "_x0", None) is None or self._x0.shape[0] != n:
             self._x0, self._v0, self._rho0 = np.empty((n, p.dim)), np.empty((n, p.dim)), np.empty(n)
-        walls = m.scheme.walls
-        low, evolve, fluid = walls.density_min(m.scheme.rho0), walls.integrates_density, self.fluid_evolves
+        low, (predict, correct) = self._density_rule()
         predict(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, 0.5 * dt, self._x0, self._v0, self._rho0,
-                low, evolve, fluid)
+                low)
         transport = m.scheme.transport  # transport velocity: x moves with v~ = v + dt a^b / 2
         if transport is not None:
             transport.advect(p.x, m.fluid, n, 0.5 * dt, dt)
@@ -164,8 +173,7 @@ class Midpoint:
         timer.lap("integrator", t)
         self.midpoint_limits = m.evaluate(shift_sums=shifting)
         t = clock()
-        correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0, low,
-                evolve, fluid)
+        correct(p.x, p.v, p.rho, m.acc, m.drho, m.fluid, n, dt, self._x0, self._v0, self._rho0, low)
         if transport is not None:
             transport.advect(p.x, m.fluid, n, dt, dt)
         self.since_shift += dt

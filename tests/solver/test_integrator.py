@@ -7,7 +7,8 @@ import pytest
 from solver.config import integrator_for, resolve
 from solver.errors import ParameterError
 from solver.integrator import INTEGRATORS, LaggedMidpoint, Midpoint
-from solver.setup import build
+from solver.physics.walls import relax_density
+from solver.setup import build, wall_model
 from solver.simulation import Simulation
 from solver.stability import VISCOUS_LIMIT
 
@@ -50,8 +51,10 @@ def test_auto_is_the_cheaper_scheme_per_unit_of_time(ratio):
     h0, c0, cfl = 1e-3, 1.0, 0.25
     acoustic = cfl * h0 / c0
     nu = ratio * h0 * h0 / acoustic  # V = acoustic / ratio
-    values = {"cfl": cfl, "viscosity": "laminar", "nu": nu, "wall_pressure": "continuity",
-              "boundary": "dynamic", "transport_velocity": False}
+    values = {"cfl": cfl, "viscosity": "laminar", "nu": nu, "boundary": "dynamic",
+              "wall_velocity": "extrapolated", "wall_pressure": "continuity",
+              "wall_density_floor": False, "wall_diffusion": False, "wall_relaxation": 1.0,
+              "transport_velocity": False}
     mid = cost_per_time("midpoint", acoustic, h0 * h0 / nu)
     pec = cost_per_time("pec", acoustic, h0 * h0 / nu)
     assert pec <= mid * (1 + 1e-12)
@@ -222,12 +225,12 @@ def test_the_lid_corner_walls_drift_unless_a_treatment_holds_them(treatment):
 def test_the_wall_relaxation_pulls_wall_rows_toward_rho0_over_tau():
     """d rho_w/dt gains -(rho_w - rho0)/tau on wall rows only; tau = wall_relaxation L/U, so 2 l/U
     in the paper's cavity (L = 1 mm, U = 1 mm/s) is a rate of 0.5 /s."""
-    from solver.physics.walls import relax_density
-    from solver.setup import wall_relax_rate
+    def relax_rate(overrides):
+        return wall_model(resolve("cavity", overrides)).relax_rate
 
-    assert wall_relax_rate(resolve("cavity", {"wall_relaxation": 2.0})) == pytest.approx(0.5)
-    assert wall_relax_rate(resolve("cavity", {})) == pytest.approx(1.0)  # the default: tau = l/U
-    assert wall_relax_rate(resolve("cavity", {"wall_relaxation": 0.0})) == 0.0
+    assert relax_rate({"wall_relaxation": 2.0}) == pytest.approx(0.5)
+    assert relax_rate({}) == pytest.approx(1.0)  # the default: tau = l/U
+    assert relax_rate({"wall_relaxation": 0.0}) == 0.0
     rho = np.array([1010.0, 990.0, 1020.0])
     drho = np.array([1.0, 2.0, 3.0])
     relax_density(rho, drho, np.array([0, 1, 1], dtype=np.int8), 3, 1000.0, 0.5)
