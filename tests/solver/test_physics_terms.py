@@ -18,6 +18,7 @@ from solver.neighbours import Grid
 from solver.pair_loop import HalfLists, Rows
 from solver.particles import grid_points
 from solver.physics import continuity, eos, momentum, shifting, viscosity
+from solver.setup import laplacian_norm
 
 EPS = np.finfo(float).eps
 FLUID, WALL = 0, 1
@@ -310,8 +311,6 @@ def test_morris_laplacian_of_a_quadratic_on_the_lattice(name, y0):
     20 eps (1 + (r_a/dx)^2) leaves a margin of ~10. Without the norm the result is off by
     1/kappa - 1 (2e-2 for Wendland C2 at 1.414 dx, 1.6e-4 for the cubic spline at 1.3 dx), which
     this bound resolves."""
-    from solver.setup import laplacian_norm  # solver.setup is being reorganised: import it late
-
     kernel, hdx = KERNELS[name]
     dx, nu = 0.1, 1e-2
     h = hdx * dx
@@ -336,7 +335,6 @@ def test_morris_laplacian_of_a_quadratic_on_the_lattice(name, y0):
 def test_laplacian_norm_documented_values():
     """setup.laplacian_norm's docstring: kappa = 1.020 (Wendland C2, h = 1.414 dx) and 1.0002 (cubic
     spline, h = 1.3 dx), independent of the resolution."""
-    from solver.setup import laplacian_norm
 
     for dx in (0.1, 0.0125):
         assert laplacian_norm(WENDLAND_C2, 1.414 * dx, dx) == pytest.approx(1.020, abs=5e-4)
