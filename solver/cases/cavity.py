@@ -215,7 +215,7 @@ def line_velocities(snap, run, sets):
     name -> (u, v). A Shepard sum of the fluid particles alone is biased by du/dy times the offset of
     its centroid next to the lid (0.014 U at Ghia's y = 0.9766, Re = 100, 50 x 50), which the linear
     fit removes; the stream function's grid keeps the Shepard sum (interpolate_sets)."""
-    from solver.interpolation_linear import interpolate_fluid_linear
+    from solver.interpolation_linear import interpolate_fluid_linear  # numba: not for the service
 
     values = interpolate_fluid_linear(snap, list(sets.values()), run.kernel_id, run.h0)
     return {name: (uv[:, 0], uv[:, 1]) for name, uv in zip(sets, values)}

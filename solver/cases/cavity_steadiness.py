@@ -10,7 +10,7 @@ from solver.particles import FLUID
 def kinetic_energy(snap):
     """sum_fluid m |v|^2 / 2 of a snapshot (a solver.snapshots.Snapshot or a dict of columns), J per
     m of depth, summed over its pieces in id order."""
-    from solver.snapshots import as_snapshot
+    from solver.snapshots import as_snapshot  # h5py: not for the service, which lists cases
 
     def piece_energy(piece):
         fluid = np.asarray(piece["kind"]) == FLUID

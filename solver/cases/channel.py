@@ -93,7 +93,7 @@ def layer_profile(y, u, dx, length):
 def snapshot_layers(snap, dx, length):
     """:func:`layer_profile` of a snapshot's fluid particles, summed a piece at a time
     (solver/snapshots.py: the same on any rank count)."""
-    from solver.snapshots import as_snapshot
+    from solver.snapshots import as_snapshot  # h5py: not for the service, which lists cases
 
     edges = np.arange(0.0, length + 0.5 * dx, dx)
     sums = as_snapshot(snap).sum(lambda piece: _layer_sums(*fluid_columns(piece), edges),

@@ -242,7 +242,7 @@ def profiles(snap, run):
     p = run.params
     length, rho0, nu, force = p["length"], p["rho0"], p["nu"], p["body_force"]
     from solver.cases.cylinders_drag import snapshot_wall_forces  # numba: only when evaluated
-    from solver.snapshots import as_snapshot
+    from solver.snapshots import as_snapshot  # h5py: not for the service, which lists cases
 
     snap = as_snapshot(snap)
 

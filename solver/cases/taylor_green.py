@@ -119,7 +119,7 @@ def layout(params, geom):
 def speed_errors(snap, params):
     """(max speed, exact max speed, max-speed error, L1 speed error) of one snapshot (a dict, or a
     solver.snapshots.Snapshot summed a piece at a time)."""
-    from solver.snapshots import as_snapshot
+    from solver.snapshots import as_snapshot  # h5py: not for the service, which lists cases
 
     snap = as_snapshot(snap)
     t = float(snap["time"])
