@@ -33,27 +33,27 @@ def register_jobs(sub):
     p.set_defaults(func="service.client_commands:jobs")
 
 
-def register_status(sub):
-    p = sub.add_parser("status", help="a job's state, progress and figures")
+def _job_command(sub, name, summary, *flags):
+    """A command on one job (its ``id``), with optional switches: (flag, help) pairs."""
+    p = sub.add_parser(name, help=summary)
     p.add_argument("id")
-    p.add_argument("--json", action="store_true", help="the job as the API gives it")
+    for flag, text in flags:
+        p.add_argument(flag, action="store_true", help=text)
     _common(p)
-    p.set_defaults(func="service.client_commands:status")
+    p.set_defaults(func=f"service.client_commands:{name}")
+
+
+def register_status(sub):
+    _job_command(sub, "status", "a job's state, progress and figures",
+                 ("--json", "the job as the API gives it"))
 
 
 def register_logs(sub):
-    p = sub.add_parser("logs", help="a job's solver output")
-    p.add_argument("id")
-    p.add_argument("--follow", action="store_true", help="keep printing until the job ends")
-    _common(p)
-    p.set_defaults(func="service.client_commands:logs")
+    _job_command(sub, "logs", "a job's solver output", ("--follow", "keep printing until the job ends"))
 
 
 def register_cancel(sub):
-    p = sub.add_parser("cancel", help="cancel a job")
-    p.add_argument("id")
-    _common(p)
-    p.set_defaults(func="service.client_commands:cancel")
+    _job_command(sub, "cancel", "cancel a job")
 
 
 def register_fetch(sub):
@@ -70,7 +70,4 @@ def register_fetch(sub):
 
 
 def register_rm(sub):
-    p = sub.add_parser("rm", help="dismiss a job: cancel it if it runs, delete it and its files")
-    p.add_argument("id")
-    _common(p)
-    p.set_defaults(func="service.client_commands:rm")
+    _job_command(sub, "rm", "dismiss a job: cancel it if it runs, delete it and its files")

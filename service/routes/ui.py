@@ -44,6 +44,9 @@ HEADERS = {
 def _template(name: str, **values: str) -> str:
     """The page ``name`` with each ``{{key}}`` replaced by its value (already HTML)."""
     text = WEB.joinpath(name).read_text(encoding="utf-8")
+    # the token form is the same on every page: one file, placed first
+    values = {"token_section": WEB.joinpath("token_section.html").read_text(encoding="utf-8"),
+              **values}
     for key, value in values.items():
         text = text.replace("{{" + key + "}}", value)
     return text
