@@ -119,7 +119,7 @@ class _Driver:
         for slot, consumer in ordinary:
             self._call(slot, consumer)
         while self._pending():
-            self._round([])
+            self._round()
         stuck = [slot.name for slot in self.slots if not slot.done]
         if stuck:  # every one left waits for another's end: a consumer's bug
             raise RuntimeError(f"snapshot consumers {stuck} wait for each other's end")

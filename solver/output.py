@@ -128,7 +128,7 @@ class Outputs:
         for name in (SUMMARY,) + (() if keep else (CHECKPOINT,)):
             (self.dir / name).unlink(missing_ok=True)
         for writer in (self.particles, self.vtkhdf, self.fields, self.profiles):
-            writer.start(keep)
+            writer.restore(keep)
         self._note(self.particles.index)
         for k in range(keep):
             self._pass(FileSnapshot(self.particles.path(k)), with_particles=False)

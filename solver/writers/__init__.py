@@ -9,8 +9,14 @@ A writer has a ``name``, a ``schedule`` (solver/schedules.py; None: it writes at
 - ``finish(end)``: at the end of the run (``end``: :class:`solver.writers.run_end.RunEnd`).
 
 The writers, in the order the run adds them (``solver/run.py``): the density range
-(``density_range.py``), the snapshot files (``snapshot_pass.py``: particles.h5, particles.vtkhdf,
-fields.nc and profiles.nc in one pass over each snapshot's pieces, ``solver/one_pass.py``), the
-checkpoint (``checkpoint_h5.py``), the summary and figures (``summary_json.py``) and the progress
-(``progress_json.py``). The state check is an ordinary callback of every step (solver/checks.py).
+(``density_range.py``), the snapshots (``snapshot_pass.py``), the checkpoint (``checkpoint_h5.py``),
+the summary and figures (``summary_json.py``) and the progress (``progress_json.py``). The state
+check is an ordinary callback of every step (solver/checks.py).
+
+The snapshot files' writers (``particles_h5.py``, ``particles_vtkhdf.py``, ``fields_nc.py``,
+``profiles_nc.py``) share the snapshots' schedule (``output_interval``): at each output time the
+snapshot writer streams the snapshot's pieces once to all of them (solver/output.py ``Outputs``,
+solver/one_pass.py). Each has ``write(snap)`` (its share of that pass: a generator of folds, or
+ordinary code for the case's profiles), ``restore(keep)`` (a resumed run's first ``keep`` snapshots
+kept, 0: a fresh folder) and ``finish()`` (the paths it wrote).
 """

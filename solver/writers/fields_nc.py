@@ -16,7 +16,7 @@ class FieldsWriter:
         self.run, self.attrs = run, dict(attrs)  # the global attributes, "parameters" among them
         self.file = TimeSeriesFile(out_dir / FIELDS)
 
-    def start(self, keep):
+    def restore(self, keep):
         """An earlier run's file removed (a resumed run rewrites it from the kept snapshots)."""
         self.file.path.unlink(missing_ok=True)
         self.file.count = 0

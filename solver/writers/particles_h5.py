@@ -18,7 +18,7 @@ class ParticlesWriter:
     def path(self, index):
         return self.files.path(index)
 
-    def start(self, keep):
+    def restore(self, keep):
         """A fresh folder (``keep`` = 0: an earlier run's snapshots removed) or a resumed run's
         first ``keep`` snapshots (later ones removed)."""
         self.files.start(keep)

@@ -12,7 +12,7 @@ class VtkhdfWriter:
     def __init__(self, out_dir, attrs):
         self.path, self.attrs, self.count = out_dir / VTKHDF, dict(attrs), 0
 
-    def start(self, keep):
+    def restore(self, keep):
         """An earlier run's file removed (a resumed run rewrites it from the kept snapshots)."""
         self.path.unlink(missing_ok=True)
         self.count = 0

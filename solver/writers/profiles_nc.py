@@ -16,7 +16,7 @@ class ProfilesWriter:
         self.run, self.attrs = run, dict(attrs)
         self.file = TimeSeriesFile(out_dir / PROFILES)
 
-    def start(self, keep):
+    def restore(self, keep):
         """An earlier run's file removed (a resumed run rewrites it from the kept snapshots)."""
         self.file.path.unlink(missing_ok=True)
         self.file.count = 0
