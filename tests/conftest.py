@@ -6,8 +6,11 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from solver.config import resolve
-from solver.run import run_case
+# the tests' fakes, fixtures' helpers and fault hooks (tests/support/), importable by name
+sys.path.insert(0, str(Path(__file__).resolve().parent / "support"))
+
+from solver.contract.config import resolve  # noqa: E402
+from solver.app.run import run_case  # noqa: E402
 
 
 class CaseRun:
@@ -38,11 +41,10 @@ def run(tmp_path):
 
 @pytest.fixture(scope="session")
 def slurm():
-    """One private single-node Slurm (tests/jobs/slurm_cluster.py) for the session, shared by the
+    """One private single-node Slurm (tests/support/slurm_cluster.py) for the session, shared by the
     launcher's and the service's Slurm tests, started by the first that asks: a job of one module
     may then outlive it (a job over its time limit, checked last)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parent / "jobs"))
-    from slurm_cluster import running_cluster
+    from slurm_cluster import running_cluster  # starts nothing until asked; Slurm's tests only
 
     with running_cluster() as cluster:
         yield cluster

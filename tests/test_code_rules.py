@@ -150,6 +150,6 @@ def test_no_source_file_is_over_400_lines(folder):
 
 def test_the_rules_see_what_they_check():
     """The readers are not blind: they find the modules, the imports and the functions."""
-    assert {"solver.config", "jobs.queue", "service.app", "wcsph"} <= set(MODULES)
-    assert any(target == "solver.errors" for target, _, _ in IMPORTS["solver.config"])
+    assert {"solver.contract.config", "jobs.queue", "service.app", "wcsph"} <= set(MODULES)
+    assert any(target == "solver.contract.errors" for target, _, _ in IMPORTS["solver.contract.config"])
     assert _parameter_count(ast.parse("def f(a, b=1, *c, d, **e): pass").body[0].args) == 5

@@ -5,13 +5,13 @@ A case is a plain module (pyro2's problems are the model) that reads top to bott
 Required
     ``NAME``          the case's name (lower case letters, digits and ``_``), as `wcsph run NAME` takes it;
                       the module docstring's first line is its title in `wcsph cases` and ``GET /cases``.
-    ``PARAMS``        its own parameter rows (``solver.params.Param``: name, type, default, unit, doc,
+    ``PARAMS``        its own parameter rows (``solver.contract.params.Param``: name, type, default, unit, doc,
                       range); a row named like a shared one replaces it (e.g. to say what ``length`` is).
     ``DEFAULTS``      its defaults for shared rows ({name: value}).
     ``scales(params)``            -> (velocity, length, force per unit mass): the scales of the flow
-                                  for the sound-speed rule (``solver.config.sound_speed``).
-    ``domain(params, geom)``      -> ``solver.domain.Domain``: box, fluid region and periodic axes.
-    ``layout(params, geom)``      -> ``solver.particles.Particles``: the particles at t = 0 (positions,
+                                  for the sound-speed rule (``solver.contract.config.sound_speed``).
+    ``domain(params, geom)``      -> ``solver.contract.domain.Domain``: box, fluid region and periodic axes.
+    ``layout(params, geom)``      -> ``solver.contract.particles.Particles``: the particles at t = 0 (positions,
                                   kinds, velocities, densities, prescribed wall velocities).
     ``estimate(params, geom)``    -> int: the particle count, cheaply, without building them.
     ``geom`` is a :class:`Geometry` (dx, h0, wall layers, repulsive walls, particle mass, rho0).
@@ -25,16 +25,16 @@ Optional (defaults in brackets)
     ``run_times(params)``         (t_end, output_interval) in s, the case's rule for the values
                                   'auto' [none: 'auto' is refused].
     ``profiles(snap, run)``       one snapshot's diagnostics: a dict of arrays and numbers [none].
-                                  ``snap`` is a ``solver.snapshots.Snapshot``: no process holds its
+                                  ``snap`` is a ``solver.io.snapshots.Snapshot``: no process holds its
                                   rows at once; ``snap["time"]``, ``snap["step"]``, and what it
                                   builds from its pieces in id order: ``interpolate_fluid(points,
-                                  kernel_id, h, domain, names)`` (Shepard, solver/fields.py),
+                                  kernel_id, h, domain, names)`` (Shepard, solver/io/fields.py),
                                   ``sum(fn, names)`` and ``max(fn, names)`` of ``fn(piece)`` (a
                                   piece: a dict of rows), ``select(fn, names)`` (a small subset of
                                   rows). Results are the same on any rank count; the case never
                                   sees MPI (it runs on rank 0 while the others serve the pieces).
                                   A dict of whole columns is accepted too (``as_snapshot``).
-    ``DIAGNOSTICS``               the variables of ``profiles.nc`` (``solver.diagnostics.Diagnostics``:
+    ``DIAGNOSTICS``               the variables of ``profiles.nc`` (``solver.io.diagnostics.Diagnostics``:
                                   name, units, long name, coordinate), read from those dicts [none].
     ``describe_profiles(ds, frame, run)``  adds profiles.nc's global attributes and reference tables
                                   to ``ds`` (``frame``: the first snapshot's dict) [nothing].
@@ -49,8 +49,8 @@ Optional (defaults in brackets)
     ``VALIDATION``                the case's checks for `wcsph validate` (``solver.validation.checks
                                   .Check``: set-ups, figure, reference and source, target, quick or
                                   not, PNGs), by convention in a block at the end of the module [none].
-``run`` is the frozen run configuration (``solver.config.RunConfig``: every parameter and derived
-value). A snapshot's rows are sorted by particle id (see ``solver.output`` and ``solver.snapshots``).
+``run`` is the frozen run configuration (``solver.contract.config.RunConfig``: every parameter and derived
+value). A snapshot's rows are sorted by particle id (see ``solver.io.output`` and ``solver.io.snapshots``).
 
 Nothing outside ``solver/cases/`` names a case: the solver, the job layer and the service ask the
 case through this wrapper.
@@ -61,9 +61,9 @@ import re
 from dataclasses import dataclass
 from types import ModuleType
 
-from solver.diagnostics import NONE as NO_DIAGNOSTICS
-from solver.errors import CaseError
-from solver.params import Param, merged_table
+from solver.io.diagnostics import NONE as NO_DIAGNOSTICS
+from solver.contract.errors import CaseError
+from solver.contract.params import Param, merged_table
 
 REQUIRED = ("NAME", "PARAMS", "DEFAULTS", "scales", "domain", "layout", "estimate")
 NAME_PATTERN = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -78,7 +78,7 @@ class Geometry:
     layers: int        # wall layers that fill the kernel support (ceil(2 h_max / dx))
     repulsive: bool    # a single row of repulsive wall particles instead of dynamic ones
     rho0: float        # reference density, kg/m^3
-    mass: float = 0.0  # fluid particle mass per unit depth, kg (set by solver.setup.build)
+    mass: float = 0.0  # fluid particle mass per unit depth, kg (set by solver.numerics.setup.build)
     dim: int = 2
 
 
@@ -95,7 +95,7 @@ class Case:
                             f"case NAME {module.NAME!r} is not a name:")
         bad = [p for p in module.PARAMS if not isinstance(p, Param)]
         if bad:
-            raise CaseError(source, "PARAMS as solver.params.Param rows", f"bad PARAMS row {bad[0]!r}:")
+            raise CaseError(source, "PARAMS as solver.contract.params.Param rows", f"bad PARAMS row {bad[0]!r}:")
         self.module, self.source = module, source
         self.name = module.NAME
         try:

@@ -9,10 +9,10 @@ layers of |layer-mean u - exact| over the case's velocity scale.
 """
 import numpy as np
 
-from solver.diagnostics import Coordinate, Diagnostic, Diagnostics
-from solver.domain import Domain
-from solver.params import Param
-from solver.particles import FLUID, WALL, Particles, grid_points
+from solver.io.diagnostics import Coordinate, Diagnostic, Diagnostics
+from solver.contract.domain import Domain
+from solver.contract.params import Param
+from solver.contract.particles import FLUID, WALL, Particles, grid_points
 
 # The rows both channel cases take (each adds its own driving: a body force or a sliding plate).
 PARAMS = (
@@ -92,8 +92,8 @@ def layer_profile(y, u, dx, length):
 
 def snapshot_layers(snap, dx, length):
     """:func:`layer_profile` of a snapshot's fluid particles, summed a piece at a time
-    (solver/snapshots.py: the same on any rank count)."""
-    from solver.snapshots import as_snapshot  # h5py: not for the service, which lists cases
+    (solver/io/snapshots.py: the same on any rank count)."""
+    from solver.io.snapshots import as_snapshot  # h5py: not for the service, which lists cases
 
     edges = np.arange(0.0, length + 0.5 * dx, dx)
     sums = as_snapshot(snap).sum(lambda piece: _layer_sums(*fluid_columns(piece), edges),

@@ -12,7 +12,7 @@ Poiseuille flow: max over particle layers of |layer-mean u - exact| / U (``solve
 import numpy as np
 
 from solver.cases import channel
-from solver.params import Param
+from solver.contract.params import Param
 
 NAME = "couette"
 PARAMS = (

@@ -12,7 +12,7 @@ Figure of merit: max over particle layers of |layer-mean u - exact| / v0 (``solv
 import numpy as np
 
 from solver.cases import channel
-from solver.params import Param
+from solver.contract.params import Param
 
 NAME = "poiseuille"
 PARAMS = (

@@ -19,10 +19,10 @@ from importlib.metadata import entry_points
 from pathlib import Path
 
 from solver.cases.base import Case
-from solver.errors import CaseError
+from solver.contract.errors import CaseError
 
 BUILTIN = ("cavity", "poiseuille", "couette", "taylor_green", "cylinders")
-BENCH = "cavity"  # the case `wcsph bench` times (solver/bench.py)
+BENCH = "cavity"  # the case `wcsph bench` times (solver/app/bench.py)
 ENTRY_POINTS = "wcsph.cases"
 ENVIRONMENT = "WCSPH_CASES"
 

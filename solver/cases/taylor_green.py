@@ -9,7 +9,7 @@ with k = 2 pi / L and the decay factor D(t) = exp(-8 pi^2 nu t / L^2):
 
 Re = U L / nu (100 with the defaults). At t = 0 the particles sit on the cell-centred lattice with the
 exact velocity and the exact pressure; their density is the Tait EOS's inverse of that pressure with
-the run's c0 (solver/physics/eos.py) and their mass m_i = m rho_i / rho0, so every particle keeps
+the run's c0 (solver/numerics/physics/eos.py) and their mass m_i = m rho_i / rho0, so every particle keeps
 the lattice volume (m / rho0: dx^2 with continuity density).
 
 Figures (as PySPH's taylor_green example reports them), at every output time t:
@@ -29,10 +29,10 @@ decays too fast).
 """
 import numpy as np
 
-from solver.diagnostics import Diagnostic, Diagnostics
-from solver.domain import Domain
-from solver.params import Param
-from solver.particles import FLUID, Particles, grid_points
+from solver.io.diagnostics import Diagnostic, Diagnostics
+from solver.contract.domain import Domain
+from solver.contract.params import Param
+from solver.contract.particles import FLUID, Particles, grid_points
 
 NAME = "taylor_green"
 PARAMS = (
@@ -43,7 +43,7 @@ PARAMS = (
 # The particles are Lagrangian: at the four hyperbolic stagnation points the strain U k stretches the
 # lattice by e^(U k t) along one axis and compresses it along the other, so without regularisation
 # the particles line up in chains and the flow breaks down at t ~ 0.1 L/U.
-# Numerics: the shared defaults (solver/params.py: cubic spline, h = 1.3 dx, the renormalised
+# Numerics: the shared defaults (solver/contract/params.py: cubic spline, h = 1.3 dx, the renormalised
 # continuity equation, the delta+ shift at C = 1 (Sun et al. 2017) and Antuono et al.'s density
 # diffusion at delta = 0.1), none tuned here. The renormalised form is what keeps the strained
 # lattice at the stagnation points from gaining density (the plain form is d/dt of the summation
@@ -102,7 +102,7 @@ def estimate(params, geom):
 def layout(params, geom):
     """The n x n cell-centred lattice with the exact velocity and pressure at t = 0; density from the
     pressure by the inverse Tait EOS with the run's c0, mass m rho_i / rho0 (volumes m / rho0)."""
-    from solver.physics.eos import density_of  # numba: imported by the solver only (not the service)
+    from solver.numerics.physics.eos import density_of  # numba: imported by the solver only (not the service)
 
     n, length, velocity = params["resolution"], params["length"], params["velocity"]
     x = grid_points(n, n, geom.dx, 0.0, 0.0)
@@ -118,8 +118,8 @@ def layout(params, geom):
 # --- diagnostics ------------------------------------------------------------------------------------
 def speed_errors(snap, params):
     """(max speed, exact max speed, max-speed error, L1 speed error) of one snapshot (a dict, or a
-    solver.snapshots.Snapshot summed a piece at a time)."""
-    from solver.snapshots import as_snapshot  # h5py: not for the service, which lists cases
+    solver.io.snapshots.Snapshot summed a piece at a time)."""
+    from solver.io.snapshots import as_snapshot  # h5py: not for the service, which lists cases
 
     snap = as_snapshot(snap)
     t = float(snap["time"])

@@ -6,7 +6,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from solver.particles import Particles
+from solver.contract.particles import Particles
 
 
 def _columns(p):

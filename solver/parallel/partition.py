@@ -14,7 +14,7 @@ does the communication.
 """
 import numpy as np
 
-from solver.errors import ParameterError
+from solver.contract.errors import ParameterError
 
 THRESHOLD = 0.10        # rebalance when the largest strip holds more than (1 + THRESHOLD) x the mean
 BINS_PER_RADIUS = 16    # border grid: bins per neighbour-list radius (the narrowest strip)

@@ -9,7 +9,7 @@ one piece of at most ``piece_rows`` rows: its memory stays within a few pieces o
 
 Why pieces of ids and not of ranks (each rank's rows in turn): a piece of ids is a slice of every
 dataset of the snapshot file, written once in order; and it is the same piece on any rank count,
-so anything computed piece by piece in id order (the Shepard sums of solver/snapshots.py) is
+so anything computed piece by piece in id order (the Shepard sums of solver/io/snapshots.py) is
 bitwise the same on 1, 2 or 3 ranks and when recomputed from the files.
 
 Protocol (collective): rank 0 calls ``each(names, fn)`` as often as it needs, then ``close()``; every

@@ -2,7 +2,7 @@
 
 The partition (which rank owns which x, the borders and their rebalancing, the migration plan) is
 solver/parallel/partition.py, pure numpy; this module moves the rows. :class:`Strips` is the halo of
-solver/halo.py for several ranks:
+solver/numerics/halo.py for several ranks:
 
 * ``migrate(owned)`` (at each neighbour rebuild): every rank's histogram of x over the bins (one
   Allreduce of a ranks x bins array) gives every rank the same loads and, above the threshold, the
@@ -38,13 +38,13 @@ from functools import cached_property
 
 import numpy as np
 
-from solver.checks import Unstable
-from solver.errors import ParameterError
-from solver.halo import ALL_FIELDS, gather_rows, image_rows, image_shifts, scatter_rows
+from solver.numerics.checks import Unstable
+from solver.contract.errors import ParameterError
+from solver.numerics.halo import ALL_FIELDS, gather_rows, image_rows, image_shifts, scatter_rows
 from solver.parallel.packing import offsets, pack, unpack
 from solver.parallel.partition import THRESHOLD, Partition
 from solver.parallel.world import mpi, world_from_environment  # noqa: F401 - the run entries import them from here
-from solver.particles import Particles
+from solver.contract.particles import Particles
 
 BAND_MARGIN = 1e-6      # halo band widened by this fraction: a superset is harmless (lists filter)
 TAG = 7
@@ -91,7 +91,7 @@ class Strips:
 
     @classmethod
     def world(cls, domain, scheme):
-        """The strips of MPI.COMM_WORLD for a model (a factory for solver.setup.build)."""
+        """The strips of MPI.COMM_WORLD for a model (a factory for solver.numerics.setup.build)."""
         return cls(mpi().COMM_WORLD, domain, scheme.radius)
 
     @property

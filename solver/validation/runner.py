@@ -12,10 +12,10 @@ import time
 from pathlib import Path
 
 from solver.cases.registry import all_cases, get_case, names
-from solver.command import run_command
-from solver.config import resolve
-from solver.errors import ParameterError
-from solver.resolved import toml_value
+from solver.app.command import run_command
+from solver.contract.config import resolve
+from solver.contract.errors import ParameterError
+from solver.contract.resolved import toml_value
 from solver.validation import report
 from solver.validation.checks import RunOutput, Setup, Verdict, format_value, judge
 
@@ -224,7 +224,7 @@ def _stale(summary: dict, case: str, setup, ranks: int) -> dict:
 
 
 def resolved_parameters(case: str, overrides: dict, ranks: int) -> dict:
-    """Every parameter of a set-up as a run of it today would record them (solver.config.resolve)."""
+    """Every parameter of a set-up as a run of it today would record them (solver.contract.config.resolve)."""
     return dict(resolve(case, overrides, ranks=ranks).params)
 
 

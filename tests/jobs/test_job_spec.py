@@ -4,11 +4,11 @@ import tomllib
 import pytest
 
 from jobs.spec import BYTES_PER_GRID_POINT, BYTES_PER_PARTICLE, JobSpec, Limits, estimate_cost
-from solver import resolved
-from solver.config import resolve
-from solver.errors import ParameterError
-from solver.grid import grid_axes
-from solver.stability import VISCOUS_LIMIT
+from solver.contract import resolved
+from solver.contract.config import resolve
+from solver.contract.errors import ParameterError
+from solver.contract.grid import grid_axes
+from solver.contract.stability import VISCOUS_LIMIT
 
 
 def test_a_valid_spec_keeps_only_the_overrides_and_the_ranks():
@@ -61,7 +61,7 @@ def test_ranks_must_be_an_int_within_the_limit(ranks):
 
 
 def test_the_particle_estimate_is_the_cases_own_and_matches_the_built_particles():
-    from solver.setup import build
+    from solver.numerics.setup import build
 
     for case, params in (("cavity", {"resolution": 40}),
                          ("poiseuille", {"resolution": 10, "periodic_particles": 4}),
@@ -163,7 +163,7 @@ def test_the_defaults_of_every_case_pass_the_service_limits():
 @pytest.mark.parametrize("text", ["inf", "-inf", "nan", "1e400"])
 def test_a_non_finite_int_on_the_command_line_is_a_parameter_error(text):
     from solver.cases.registry import get_case
-    from solver.params import parse_assignments
+    from solver.contract.params import parse_assignments
 
     with pytest.raises(ParameterError) as caught:
         parse_assignments(get_case("cavity"), [f"resolution={text}"])

@@ -1,13 +1,8 @@
 """Fixtures for the service tests: real services in subprocesses, stopped (and their jobs killed)
 after each test."""
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "jobs"))  # fake_runs, fake_solver
-
-from live_server import LiveServer, kill_job_processes  # noqa: E402
+from live_server import LiveServer, kill_job_processes
 
 
 @pytest.fixture

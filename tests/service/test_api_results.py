@@ -101,8 +101,8 @@ def test_particles_h5_comes_with_its_snapshot_files_and_opens_where_it_is_downlo
     results folder after the stand-in solver is done)."""
     import h5py
 
-    from solver.config import resolve
-    from solver.run import run_case
+    from solver.contract.config import resolve
+    from solver.app.run import run_case
 
     params = {"resolution": 8, "periodic_particles": 4, "t_end": 0.1, "output_interval": 0.05}
     job = client.post("/jobs", json={"case": "couette", "ranks": TEST_RANKS, "parameters": params}).json()

@@ -1,7 +1,7 @@
 """The `wcsph` client commands against a live service on 127.0.0.1 (service/client_cli.py): what each
 prints, and its exit status (service/client.py: 2 rejected input, 3 the job failed, 4 not
 authorised, 5 unreachable or stream lost, 6 not found). Every failure is one line on stderr, never a
-traceback. Jobs run the fake solver (tests/jobs/fake_solver.py), except one tiny real Poiseuille job
+traceback. Jobs run the fake solver (tests/support/fake_solver.py), except one tiny real Poiseuille job
 for the figures and the NetCDF subsetting."""
 import fcntl
 import json

@@ -12,7 +12,7 @@ import xarray as xr
 from fake_runs import TEST_RANKS, wait_for
 from jobs.launchers.local import default_mpiexec, default_solver_command
 from solver.cases.poiseuille import exact_u
-from solver.config import resolve
+from solver.contract.config import resolve
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi, pytest.mark.timeout(300)]
 

@@ -21,14 +21,14 @@ def test_every_setting_is_read_from_its_wcsph_variable(monkeypatch, tmp_path):
     env = {"WCSPH_DATA": str(tmp_path), "WCSPH_API_TOKEN": "t", "WCSPH_MAX_CONCURRENT": "3",
            "WCSPH_MAX_RANKS": "8", "WCSPH_MAX_PARTICLES": "1000", "WCSPH_MAX_STEPS": "50",
            "WCSPH_MAX_REQUEST_BYTES": "2048", "WCSPH_MPIEXEC": "/opt/mpi/bin/mpiexec -bind-to core",
-           "WCSPH_LAUNCHER": "local", "WCSPH_SOLVER_COMMAND": "python -m solver.cli"}
+           "WCSPH_LAUNCHER": "local", "WCSPH_SOLVER_COMMAND": "python -m solver.app.cli"}
     for name, value in env.items():
         monkeypatch.setenv(name, value)
     s = Settings()
     assert (s.data, s.token(), s.max_concurrent, s.max_ranks) == (tmp_path, "t", 3, 8)
     assert (s.max_particles, s.max_steps, s.max_request_bytes) == (1000, 50, 2048)
     assert s.mpiexec_argv() == ["/opt/mpi/bin/mpiexec", "-bind-to", "core"]
-    assert s.solver_argv() == ["python", "-m", "solver.cli"]
+    assert s.solver_argv() == ["python", "-m", "solver.app.cli"]
 
 
 def test_empty_variables_mean_unset(monkeypatch):

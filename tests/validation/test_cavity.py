@@ -20,7 +20,7 @@ def test_paper_set_up_finds_the_vortex_centre(run):
     assert r.result.state == "succeeded", r.result.message  # no particle left the cavity
     x, y = r.summary["figures"]["vortex_centre"]
     print(f"vortex centre 40x40: ({x:.4f}, {y:.4f})")
-    # the declared checks (solver/cases/cavity_checks.py): the mean centre and that of every snapshot
+    # the declared checks (solver/cases/cavity/checks.py): the mean centre and that of every snapshot
     # after t = 1 s within 0.01 of (0.50, 0.765); 0.97-1.03 rho0
     for name in ("re1_40", "re1_40_every", "re1_40_density"):
         verdict = judge_runs("cavity", name, r.out)

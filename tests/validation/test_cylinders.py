@@ -1,22 +1,24 @@
 """Stokes flow through a periodic square array of cylinders against Sangani & Acrivos (1982), Table 1.
 
 K = F / (mu U) with U the superficial velocity and F the force per cylinder under the full pressure
-(solver/cases/cylinders.py says why). Fast tests: the layout (solid fraction by particle count, no
+(solver/cases/cylinders/__init__.py says why). Fast tests: the layout (solid fraction by particle count, no
 fluid inside the cylinder, lattice spacing), the drag re-evaluated from a snapshot against the
 solver's own momentum balance, and the wall drag against the body force at steady state on a
 coarse cell. Slow tests (``@pytest.mark.slow``; the module also holds fast ones, so no module-wide
 ``pytestmark``): the targets at phi = 0.1 and 0.2, 50 across, and the convergence with resolution, as the case
-declares them (``VALIDATION`` in solver/cases/cylinders.py, what `wcsph validate` judges).
+declares them (``VALIDATION`` in solver/cases/cylinders/__init__.py, what `wcsph validate` judges).
 """
 import math
 
 import numpy as np
 import pytest
 
-from solver.cases import cylinders, cylinders_drag
-from solver.config import resolve
-from solver.particles import FLUID
-from solver.setup import build
+from solver.cases import cylinders
+
+from solver.cases.cylinders import drag as cylinders_drag
+from solver.contract.config import resolve
+from solver.contract.particles import FLUID
+from solver.numerics.setup import build
 from solver.validation.runner import judge_runs
 
 TARGETS = {0.1: 24.83, 0.2: 51.53}  # Sangani & Acrivos (1982), Table 1
@@ -159,7 +161,7 @@ def test_drag_within_two_percent_of_sangani_acrivos(run, phi):
           f"{fig['steadiness']:.1e}, Re_d {fig['reynolds_diameter']:.3g}, "
           f"density {r.summary['density_range']}")
     assert fig["reference_K"] == TARGETS[phi]
-    # the declared checks (solver/cases/cylinders.py): K and K from the body force within 2 %,
+    # the declared checks (solver/cases/cylinders/__init__.py): K and K from the body force within 2 %,
     # steadiness <= 1e-3, Re_d <= 0.1, density within 0.98-1.02 rho0
     tag = f"phi{phi:g}".replace(".", "")
     for name in ("50", "50_body_force", "50_steady", "50_stokes", "50_density"):

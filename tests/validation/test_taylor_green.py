@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 from solver.cases import taylor_green as tg
-from solver.config import resolve
-from solver.physics.eos import pressure_of
-from solver.setup import lattice_mass
+from solver.contract.config import resolve
+from solver.numerics.physics.eos import pressure_of
+from solver.numerics.setup import lattice_mass
 from solver.validation.runner import judge_runs
 
 # The targets are the case's declared checks (``VALIDATION`` in solver/cases/taylor_green.py, what
