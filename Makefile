@@ -26,8 +26,8 @@ test-quick: $(STAMP)
 
 bench: $(STAMP)
 	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/wcsph bench
-	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python -m solver.bench mpi 300 50
-	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python -m solver.bench re100
+	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python -m solver.app.bench mpi 300 50
+	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python -m solver.app.bench re100
 
 serve: $(STAMP)
 	$(BIN)/wcsph serve

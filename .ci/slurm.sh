@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs Slurm (Debian's slurm-wlm) and munge, for the tests that run jobs through a real
 # scheduler (tests/jobs/test_slurm_launcher.py, tests/service/test_api_slurm.py). It only installs:
-# each test module starts its own private single-node cluster (tests/jobs/slurm_cluster.py), with its
+# each test module starts its own private single-node cluster (tests/support/slurm_cluster.py), with its
 # own munge key, ports and state under a scratch folder, and stops it afterwards.
 # Needs root and Debian packages; does nothing when both are installed already.
 set -euo pipefail

@@ -17,9 +17,9 @@ profiles_dataset, figures and plots. Nothing else in the solver needs to change.
 """
 import numpy as np
 
-from solver.domain import Domain
-from solver.params import Param
-from solver.particles import FLUID, WALL, Particles, grid_points
+from solver.contract.domain import Domain
+from solver.contract.params import Param
+from solver.contract.particles import FLUID, WALL, Particles, grid_points
 
 NAME = "obstacle_channel"
 PARAMS = (
@@ -39,7 +39,7 @@ def _counts(params, dx):
 
 
 def check(params):
-    from solver.errors import ParameterError
+    from solver.contract.errors import ParameterError
 
     dx = params["length"] / params["resolution"]
     nx, ny, side = _counts(params, dx)
@@ -94,7 +94,7 @@ def layout(params, geom):
 
 # --- diagnostics ----------------------------------------------------------------------------------
 def profiles(snap, run):
-    """The snapshot's rows come in pieces (solver/snapshots.py): sum over them, then divide."""
+    """The snapshot's rows come in pieces (solver/io/snapshots.py): sum over them, then divide."""
 
     def count_and_u(piece):
         fluid = piece["kind"] == FLUID

@@ -35,7 +35,7 @@ class _InFolder:
 
 
 class JobFolder:
-    # the job's resolved configuration (solver/resolved.py), which the solver loads as it is
+    # the job's resolved configuration (solver/contract/resolved.py), which the solver loads as it is
     params_toml = _InFolder("params.toml")
     job_json = _InFolder("job.json")
     log = _InFolder("log.txt")

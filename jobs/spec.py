@@ -1,16 +1,16 @@
 """A job = a case name + parameter overrides (checked by the solver's own table) + a number of ranks.
 
-Validation goes through ``solver.config.resolve``, the solver's own gate, so the service accepts
+Validation goes through ``solver.contract.config.resolve``, the solver's own gate, so the service accepts
 exactly what ``wcsph run`` accepts (the rank count included), with the same messages; only registered
 cases are accepted, never a case file. The service's own limits raise the same :class:`ParameterError`,
 so every rejected submission names its offending key in one shape. A job is resolved once: the spec
 keeps what ``build`` resolved, and the job's folder records it as the resolved configuration
-(``solver/resolved.py``) that the solver process loads as it is.
+(``solver/contract/resolved.py``) that the solver process loads as it is.
 
 The limits bound what a job will cost before it runs (:func:`estimate_cost`): its particles, the grid
 points of ``fields.nc``, its time steps (t_end over the time-step estimate), and its output bytes
 (snapshots times particles and grid points). The time-step estimate is the scheme's own rule
-(``solver/stability.py``) with the run's integrator, its acoustic and viscous limits (the force
+(``solver/contract/stability.py``) with the run's integrator, its acoustic and viscous limits (the force
 limit, which only shortens steps further, is left out: the launcher's wall-time limit is the
 backstop for it).
 """
@@ -21,12 +21,12 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any
 
-from solver.config import RunConfig, check_ranks, resolve
-from solver.errors import ParameterError
-from solver.grid import grid_axes
-from solver.params import AUTO
-from solver.resolved import dumps
-from solver.stability import run_time_step
+from solver.contract.config import RunConfig, check_ranks, resolve
+from solver.contract.errors import ParameterError
+from solver.contract.grid import grid_axes
+from solver.contract.params import AUTO
+from solver.contract.resolved import dumps
+from solver.contract.stability import run_time_step
 
 DEFAULT_RANKS = 2
 
@@ -117,7 +117,7 @@ class JobSpec:
         return dict(self.run_config().params)
 
     def to_toml(self) -> str:
-        """The resolved configuration as ``wcsph run --config`` loads it (solver/resolved.py)."""
+        """The resolved configuration as ``wcsph run --config`` loads it (solver/contract/resolved.py)."""
         return dumps(self.run_config())
 
     def to_dict(self) -> dict[str, Any]:

@@ -32,7 +32,7 @@ from service.problems import MEDIA_TYPE, ParameterProblem, Problem, problem_resp
 from service.routes import cases, events, health, jobs, logs, results, ui
 from service.schema import job_request_schemas
 from service.settings import Settings
-from solver.errors import ParameterError
+from solver.contract.errors import ParameterError
 
 DESCRIPTION = """Runs WCSPH cases (`GET /cases` lists them) as jobs: submit a case with parameters,
 follow its progress, fetch its results, dismiss it. With `WCSPH_API_TOKEN` set, every endpoint but

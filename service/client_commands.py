@@ -9,8 +9,8 @@ from tqdm import tqdm
 
 from service.client import (Client, ClientError, EXIT_FAILED, EXIT_NOT_FOUND, EXIT_OTHER,
                             TERMINAL)
-from solver.errors import CaseError, ParameterError
-from solver.params import Param, load_toml
+from solver.contract.errors import CaseError, ParameterError
+from solver.contract.params import Param, load_toml
 
 TYPES = {"int": int, "float": float, "bool": bool, "str": str}
 

@@ -13,7 +13,7 @@ from typing import Any
 
 from jobs.spec import DEFAULT_RANKS
 from solver.cases.registry import all_cases
-from solver.params import AUTO, Param
+from solver.contract.params import AUTO, Param
 
 
 def parameter_schema(p: Param) -> dict[str, Any]:

@@ -14,12 +14,12 @@ import sys
 from importlib import import_module
 from importlib.metadata import entry_points
 
-from solver.errors import ParameterError
+from solver.contract.errors import ParameterError
 
 GROUP = "wcsph.commands"
-BUILTIN = {"run": "solver.cli:register_run", "params": "solver.cli:register_params",
-           "cases": "solver.cli:register_cases", "bench": "solver.cli:register_bench",
-           "validate": "solver.cli:register_validate",
+BUILTIN = {"run": "solver.app.cli:register_run", "params": "solver.app.cli:register_params",
+           "cases": "solver.app.cli:register_cases", "bench": "solver.app.cli:register_bench",
+           "validate": "solver.app.cli:register_validate",
            "serve": "service.cli:register_serve",
            **{name: f"service.client_cli:register_{name}"
               for name in ("submit", "jobs", "status", "logs", "cancel", "fetch", "rm")}}

@@ -30,7 +30,7 @@ from jobs.job import Handle, Job, State
 from jobs.launchers import procfs
 from jobs.launchers.base import Ended, Launcher
 # the launcher's default commands, as the service's settings name them
-from solver.command import mpiexec_path as default_mpiexec, run_command, solver_path as default_solver_command
+from solver.app.command import mpiexec_path as default_mpiexec, run_command, solver_path as default_solver_command
 
 # $1: the exit-code file; the rest: the command. Written via a temporary file so a reader never sees
 # half a number. SIGTERM (a cancel) reaches the command from the signal to the process group; the

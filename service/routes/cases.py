@@ -4,7 +4,7 @@ from fastapi import APIRouter, HTTPException
 
 from solver.cases.registry import all_cases, get_case, names
 from service.problems import responses
-from solver.errors import CaseError
+from solver.contract.errors import CaseError
 
 router = APIRouter(prefix="/cases", tags=["cases"])
 

@@ -4,8 +4,8 @@ and without the diffusion; then where the last snapshot's net compression is (co
 interior). usage: budget.py RUN_DIR [the run's --set overrides as k=v ...]"""
 import sys, glob, json
 import numpy as np, h5py
-from solver.config import resolve
-from solver.setup import build
+from solver.contract.config import resolve
+from solver.numerics.setup import build
 d = sys.argv[1]
 def value(text):
     try:

@@ -3,7 +3,7 @@ particle positions (walls included), per snapshot: does the density variable dri
 particles' arrangement? usage: sum_density.py RUN_DIR..."""
 import sys, glob, json
 import numpy as np, h5py
-from solver.neighbours import Grid
+from solver.numerics.neighbours import Grid
 for d in sys.argv[1:]:
     s = json.load(open(f"{d}/summary.json")); h = s["derived"]["h0"]; dx = s["derived"]["dx"]
     L, rho0 = s["parameters"]["length"], s["parameters"]["rho0"]

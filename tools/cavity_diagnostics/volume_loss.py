@@ -4,7 +4,7 @@ at each snapshot (fluid-fluid pairs within the support), against the observed d(
 usage: volume_loss.py RUN_DIR"""
 import sys, glob, json
 import numpy as np, h5py
-from solver.neighbours import Grid
+from solver.numerics.neighbours import Grid
 d = sys.argv[1]
 s = json.load(open(f"{d}/summary.json")); p = s["parameters"]
 h = s["derived"]["h0"]; c0 = p["sound_speed"]; delta = p["delta"]
