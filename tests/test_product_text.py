@@ -76,3 +76,17 @@ def test_the_patterns_catch_what_they_are_for(line):
                                   "sessionStorage", "/ui/../jobs", "Ghia et al. (1982)"])
 def test_the_patterns_leave_ordinary_words_alone(line):
     assert not FORBIDDEN.search(line)
+
+
+MADE_BY_RUNS = {"tests/service/artefacts"}  # the browser tests' screenshots, not in the tree
+CITED_PATH = re.compile(r"(?<![\w/.])((?:solver|jobs|service|wcsph|tests|tools|docs|examples)/[\w/.-]*\w)")
+
+
+@pytest.mark.parametrize("name", ("README.md", "docs/method.md"))
+def test_the_files_the_documents_cite_exist(name):
+    """Every repository path the README and the method cite names a file or folder of the tree, so
+    that a reader can find each term, file format and rank rule where the documents say."""
+    text = (ROOT / name).read_text(encoding="utf-8")
+    missing = sorted({path for path in CITED_PATH.findall(text)
+                      if not (ROOT / path).exists() and path not in MADE_BY_RUNS})
+    assert missing == []
