@@ -14,7 +14,7 @@ is kernels.gradient_factor. Pairs beyond the support are skipped (they would add
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, typeof
 
 from solver.numerics.kernels import gradient_factor
 
@@ -114,3 +114,11 @@ def constant(h):
         if h[j] != h[0]:
             return False
     return True
+
+
+def bound_call(dispatcher, *args):
+    """``dispatcher(*args)`` as a call without arguments whose machine code is looked up once: a
+    bound pass passes the same records on every call, which numba's dispatcher would otherwise
+    type again field by field (a few microseconds a record, a tenth of a small run's pass)."""
+    entry = dispatcher.compile(tuple(typeof(a) for a in args))
+    return lambda: entry(*args)

@@ -10,7 +10,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from solver.numerics.pair_loop import PAIR_MATH, add_to_both, constant, pair_factor, row
+from solver.numerics.pair_loop import PAIR_MATH, add_to_both, bound_call, constant, pair_factor, row
 from solver.numerics.physics import renormalisation as renormalisation_terms
 from solver.numerics.physics.gradients import difference_gradient
 
@@ -45,8 +45,7 @@ def renormalisation(rows, lists, arrays, consts, options):
 
 def bind_renormalisation(rows, lists, arrays, consts, options):
     """``renormalisation`` bound to its records: returns ``call()`` (as rates.bind_forces)."""
-    fn = renormalisation_pass(options)
-    return lambda: fn(rows, lists, arrays, consts)
+    return bound_call(renormalisation_pass(options), rows, lists, arrays, consts)
 
 
 def options_for(kernel, repulsive, with_gradient, h, keep_f):

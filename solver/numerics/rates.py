@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from solver.numerics.kernels import gradient_factor, w_q
-from solver.numerics.pair_loop import PAIR_MATH, add_to_both, constant, pair_geometry, row
+from solver.numerics.pair_loop import PAIR_MATH, add_to_both, bound_call, constant, pair_geometry, row
 from solver.numerics.physics import density_diffusion, shifting
 from solver.numerics.physics import renormalisation as renormalisation_terms
 from solver.numerics.physics.continuity import pair_rate, renormalised_coefficient
@@ -102,11 +102,12 @@ def bind_forces(rows, lists, arrays, consts, options):
     called, so a binding holds while the rows' arrays are only updated in place (between rebuilds)
     and h stays what it was (its constant-h test is made here)."""
     options = options._replace(const_h=bool(constant(rows.h)), cached_f=bool(arrays.pair_f.size > 0))
-    plain = pair_pass(options._replace(with_shift=False, shift_density=False))
-    shifted = pair_pass(options._replace(with_shift=True))
+    plain = bound_call(pair_pass(options._replace(with_shift=False, shift_density=False)),
+                       rows, lists, arrays, consts)
+    shifted = bound_call(pair_pass(options._replace(with_shift=True)), rows, lists, arrays, consts)
 
     def call(with_shift=False):
-        return (shifted if with_shift else plain)(rows, lists, arrays, consts)
+        return (shifted if with_shift else plain)()
 
     return call
 

@@ -19,7 +19,7 @@ import numpy as np
 from solver.numerics import prepass, rates, steps, wall_pass
 from solver.numerics.density_passes import DensityConstants, DensityOptions, summation_density
 from solver.numerics.kernels import SUPPORT
-from solver.numerics.pair_loop import full_lists, half_lists, rows_of
+from solver.numerics.pair_loop import bound_call, full_lists, half_lists, rows_of
 from solver.numerics.physics import density_diffusion, eos, walls
 from solver.contract.particles import FLUID
 from solver.contract.phases import clock
@@ -161,7 +161,7 @@ class Scheme:
         if step.name == "wall_extrapolation":
             lists, consts = full_lists(model), self.density_constants()
             options = WallOptions(self.kernel, self.dim, self.walls.sets_density)
-            return lambda: wall_pass.extrapolate(rows, lists, p.wall_v, consts, options)
+            return bound_call(wall_pass.extrapolation_pass(options), rows, lists, p.wall_v, consts)
         if step.name == "prescribed_velocity":
             return lambda: walls.prescribed_velocity(p.kind, p.v, p.wall_v, model.v_visc)
         if step.name == "wall_density":
