@@ -14,7 +14,7 @@ is kernels.gradient_factor. Pairs beyond the support are skipped (they would add
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, typeof
+from numba import njit
 
 from solver.numerics.kernels import gradient_factor
 
@@ -117,8 +117,19 @@ def constant(h):
 
 
 def bound_call(dispatcher, *args):
-    """``dispatcher(*args)`` as a call without arguments whose machine code is looked up once: a
-    bound pass passes the same records on every call, which numba's dispatcher would otherwise
-    type again field by field (a few microseconds a record, a tenth of a small run's pass)."""
-    entry = dispatcher.compile(tuple(typeof(a) for a in args))
-    return lambda: entry(*args)
+    """``dispatcher(*args)`` as a call without arguments that, from its second call on, runs the
+    machine code the first call chose: a bound pass passes the same records on every call, which
+    numba's dispatcher would type again field by field (a few microseconds a record, a tenth of a
+    small run's pass). With more than one compiled signature the dispatcher keeps choosing."""
+    entry = None
+
+    def call():
+        nonlocal entry
+        if entry is not None:
+            return entry(*args)
+        out = dispatcher(*args)
+        if len(dispatcher.signatures) == 1:
+            entry = dispatcher.overloads[dispatcher.signatures[0]].entry_point
+        return out
+
+    return call
