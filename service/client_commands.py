@@ -10,7 +10,7 @@ from tqdm import tqdm
 from service.client import (Client, ClientError, EXIT_FAILED, EXIT_NOT_FOUND, EXIT_OTHER,
                             TERMINAL)
 from solver.contract.errors import CaseError, ParameterError
-from solver.contract.params import Param, load_toml
+from solver.contract.params import Param, load_toml, split_assignment
 
 TYPES = {"int": int, "float": float, "bool": bool, "str": str}
 
@@ -51,12 +51,7 @@ def typed_parameters(client, case, config, assignments):
         raise CaseError(case, "one of " + ", ".join(known), "unknown case") from None
     rows = {row["name"]: row for row in described["parameters"]}
     for item in assignments:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep:
-            raise ParameterError(item, item, "KEY=VALUE", "expected KEY=VALUE, got")
-        if key not in rows:
-            raise ParameterError(key, text, "one of " + ", ".join(sorted(rows)), "unknown parameter;")
+        key, text = split_assignment(item, rows)
         row = rows[key]
         param = Param(key, TYPES.get(row["type"], str), row["default"], row["unit"], row["doc"],
                       choices=tuple(row.get("choices") or ()), auto="'auto'" in row["allowed"])

@@ -241,14 +241,20 @@ def parse_assignments(case, assignments: list[str]) -> dict[str, Any]:
     rows = {p.name: p for p in case.table()}
     out: dict[str, Any] = {}
     for item in assignments:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep:
-            raise ParameterError(item, item, "KEY=VALUE", "expected KEY=VALUE, got")
-        if key not in rows:
-            raise ParameterError(key, text, "one of " + ", ".join(sorted(rows)), "unknown parameter;")
+        key, text = split_assignment(item, rows)
         out[key] = rows[key].parse(text)
     return out
+
+
+def split_assignment(item: str, known) -> tuple[str, str]:
+    """``"key=value"`` -> (key, value text), refused unless it has an '=' and ``key`` is in ``known``."""
+    key, sep, text = item.partition("=")
+    key = key.strip()
+    if not sep:
+        raise ParameterError(item, item, "KEY=VALUE", "expected KEY=VALUE, got")
+    if key not in known:
+        raise ParameterError(key, text, "one of " + ", ".join(sorted(known)), "unknown parameter;")
+    return key, text
 
 
 def load_toml(path: str | Path) -> dict[str, Any]:
